@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.25)
+project(mldm_ast VERSION 0.1.0 LANGUAGES CXX)
+
+# mldm-ast: adaptive stress testing of a risk-aware exploration planner.
+# One library per top-level folder; dependencies point one way:
+#   sim <- planner <- ast <- search <- app (the mldm-ast command)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MLDM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MLDM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MLDM_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+
+# Bit-for-bit determinism: no fused multiply-add contraction, no fast-math.
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -ffp-contract=off)
+if(MLDM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(box2d REQUIRED)
+find_package(TBB REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+
+add_subdirectory(sim)
+add_subdirectory(planner)
+add_subdirectory(ast)
+add_subdirectory(search)
+add_subdirectory(app)
+
+if(MLDM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(test)
+endif()
+if(MLDM_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

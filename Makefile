@@ -1,0 +1,45 @@
+# Quick start: `make run` and `make test` do all set-up on a fresh Debian 12 machine.
+BUILD ?= build
+JOBS  ?= $(shell nproc)
+CMAKE_FLAGS ?=
+PACKAGES := cmake make g++ pkg-config libeigen3-dev libnlopt-cxx-dev libbox2d-dev libtbb-dev \
+            nlohmann-json3-dev libgtest-dev libgmock-dev libcli11-dev libcairo2-dev libbenchmark-dev
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+RUN_OUT ?= results/run
+
+.PHONY: all deps configure build run test bench clean
+
+all: build
+
+# Installs only what is missing; `apt-get update` first, as Debian requires.
+deps:
+	@missing=""; for p in $(PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing:$$missing"; \
+	  $(SUDO) apt-get update -q && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends $$missing; \
+	fi
+
+configure: deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
+
+build: configure
+	cmake --build $(BUILD) -j $(JOBS)
+
+# The main job on built-in defaults: explore the maze for 20 simulated minutes and draw it.
+run: build
+	@mkdir -p $(RUN_OUT)
+	$(BUILD)/app/mldm-ast explore --scenario maze --seed 1 --minutes 20 --log $(RUN_OUT)/maze.log.jsonl
+	$(BUILD)/app/mldm-ast render --log $(RUN_OUT)/maze.log.jsonl --out $(RUN_OUT)/maze.png
+	@echo "episode log: $(RUN_OUT)/maze.log.jsonl   picture: $(RUN_OUT)/maze.png"
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+bench: build
+	$(BUILD)/bench/mldm-bench --benchmark_min_time=0.5
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,2 @@
+add_executable(mldm-ast main.cpp)
+target_link_libraries(mldm-ast PRIVATE mldm::search CLI11::CLI11)

@@ -1,0 +1,189 @@
+// mldm-ast: the command line. Subcommands: explore (run one episode), render (draw a scenario
+// or an episode), scenario (describe or export a scenario). Bad input: one line, exit 2.
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "planner/controller.h"
+#include "planner/episode_runner.h"
+#include "sim/episode_log.h"
+#include "sim/input.h"
+#include "sim/render.h"
+#include "sim/world.h"
+
+namespace {
+
+using namespace mldm;
+
+std::vector<sim::Vec2> ParseWaypoints(const std::string& text) {
+  std::vector<sim::Vec2> pts;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ';')) {
+    double x, y;
+    char comma, extra;
+    std::stringstream is(item);
+    if (!(is >> x >> comma >> y) || comma != ',' || (is >> extra) || !std::isfinite(x) || !std::isfinite(y))
+      throw sim::InputError("--waypoints", "", item, "expected x,y;x,y;...");
+    pts.push_back({x, y});
+  }
+  if (pts.empty()) throw sim::InputError("--waypoints", "", text, "no waypoints given");
+  return pts;
+}
+
+struct ExploreArgs {
+  std::string scenario;
+  std::uint64_t seed = 1;
+  double minutes = 20.0;
+  std::string log;
+  std::string controller = "wander";
+  std::string waypoints;
+  bool json = false;
+};
+
+int Explore(const ExploreArgs& a) {
+  if (!(a.minutes > 0.0) || !std::isfinite(a.minutes) || a.minutes > 24 * 60)
+    throw sim::InputError("--minutes", "", std::to_string(a.minutes), "must be in (0, 1440]");
+  const sim::World world(sim::LoadScenario(a.scenario), sim::SimParams{});
+  std::unique_ptr<planner::Controller> controller;
+  if (a.controller == "wander") controller = std::make_unique<planner::WanderController>(a.seed, world.params().robot);
+  else controller = std::make_unique<planner::WaypointController>(ParseWaypoints(a.waypoints), world.params().robot);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  planner::EpisodeRun run = planner::RunEpisode(world, *controller, a.seed, a.minutes * 60.0, !a.log.empty());
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  nlohmann::json summary = planner::EpisodeSummary(world, run.final_state);
+  summary["controller"] = controller->name();
+  summary["wall_seconds"] = wall;
+  summary["real_time_factor"] = wall > 0 ? summary["sim_seconds"].get<double>() / wall : 0.0;
+  if (!a.log.empty()) {
+    run.log.summary = summary;
+    sim::WriteEpisodeLog(a.log, run.log);
+    summary["log"] = a.log;
+  }
+  if (a.json) {
+    std::cout << summary.dump() << '\n';
+  } else {
+    const auto& s = run.final_state;
+    std::printf("%s, seed %llu, %s: %.0f s simulated in %.3f s wall\n", world.scenario().name.c_str(),
+                static_cast<unsigned long long>(a.seed), controller->name().c_str(), s.time_s(world), wall);
+    std::printf("covered %.1f m2 of %.1f m2 free (%.1f m2/min), drove %.1f m\n", s.coverage.CoveredM2(), world.FreeAreaM2(),
+                summary["rate_m2_per_min"].get<double>(), s.distance_m);
+    std::printf("events: %zu", s.events.size());
+    for (const auto& e : s.events) std::printf("  [%s at %.1f s, (%.1f, %.1f)]", sim::EventName(e.kind), e.time_s, e.where.x, e.where.y);
+    std::printf("\n");
+    if (!a.log.empty()) std::printf("log: %s\n", a.log.c_str());
+  }
+  return 0;
+}
+
+int Render(const std::string& scenario, const std::string& log_path, const std::string& out, const std::string& title) {
+  std::optional<sim::EpisodeLog> log;
+  sim::ScenarioSpec spec;
+  if (!log_path.empty()) {
+    log = sim::ReadEpisodeLog(log_path);
+    spec = sim::ScenarioFromSource(log->scenario_source, log_path + ": scenario");
+  } else if (!scenario.empty()) {
+    spec = sim::LoadScenario(scenario);
+  } else {
+    throw sim::InputError("render", "", "", "give --scenario or --log (or a log file as the argument)");
+  }
+  const sim::World world(std::move(spec), sim::SimParams{});
+  sim::RenderOptions opts;
+  opts.title = title;
+  sim::Render(world, log ? &*log : nullptr, out, opts);
+  std::printf("wrote %s\n", out.c_str());
+  return 0;
+}
+
+int Scenario(const std::string& scenario, const std::string& out, bool json) {
+  const sim::World world(sim::LoadScenario(scenario), sim::SimParams{});
+  const auto& sc = world.scenario();
+  const nlohmann::json info = {{"name", sc.name},
+                               {"bounds", {{"min", {sc.bounds_min.x, sc.bounds_min.y}}, {"max", {sc.bounds_max.x, sc.bounds_max.y}}}},
+                               {"start", {sc.start.x, sc.start.y, sc.start.theta}},
+                               {"walls", sc.walls.size()},
+                               {"obstacles", sc.obstacles.size()},
+                               {"fences", sc.fences.size()},
+                               {"terrain_regions", sc.terrain.size()},
+                               {"lethal_cells", world.terrain().LethalCellCount()},
+                               {"free_area_m2", world.FreeAreaM2()},
+                               {"stated_free_area_m2", sc.stated_free_area_m2}};
+  if (!out.empty()) {
+    sim::WriteFileAtomic(out, [&](std::ostream& os) { os << sim::ScenarioToJson(sc).dump(1) << '\n'; });
+  }
+  if (json) std::cout << info.dump() << '\n';
+  else std::cout << info.dump(2) << '\n';
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mldm-ast: adaptive stress testing of a risk-aware exploration planner (see docs/USAGE.md)", "mldm-ast"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "mldm-ast 0.1.0");
+
+  ExploreArgs ex;
+  auto* explore = app.add_subcommand("explore", "Run one exploration episode and report its coverage and events");
+  explore->add_option("--scenario", ex.scenario, "subway | maze | cave | NAME:SEED | path to a scenario JSON")->required();
+  explore->add_option("--seed", ex.seed, "Episode seed (all noise derives from it)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  explore->add_option("--minutes", ex.minutes, "Simulated minutes")->capture_default_str();
+  explore->add_option("--log", ex.log, "Write the episode log (JSON Lines) here, for render");
+  explore->add_option("--controller", ex.controller, "Built-in driver")
+      ->check(CLI::IsMember({"wander", "waypoints"}))
+      ->capture_default_str();
+  explore->add_option("--waypoints", ex.waypoints, "For --controller waypoints: \"x,y;x,y;...\"");
+  explore->add_flag("--json", ex.json, "Print one JSON object");
+
+  std::string r_scenario, r_log, r_out, r_title;
+  auto* render = app.add_subcommand("render", "Draw a scenario, or an episode from its log, to PNG or SVG");
+  render->add_option("log", r_log, "An episode log (same as --log)");
+  render->add_option("--log", r_log, "An episode log written by explore --log");
+  render->add_option("--scenario", r_scenario, "Draw this scenario alone (no log)");
+  render->add_option("--out,-o", r_out, "Output picture (.png or .svg)")->required();
+  render->add_option("--title", r_title, "Title above the map");
+
+  std::string s_scenario, s_out;
+  bool s_json = false;
+  auto* scenario = app.add_subcommand("scenario", "Describe a scenario; optionally write its expanded geometry as JSON");
+  scenario->add_option("scenario", s_scenario, "subway | maze | cave | NAME:SEED | path")->required();
+  scenario->add_option("--out,-o", s_out, "Write the expanded scenario (mldm-ast/scenario@1) here");
+  scenario->add_flag("--json", s_json, "Print one JSON line");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string msg = e.what();
+    for (char& c : msg)
+      if (c == '\n') c = ' ';
+    std::cerr << "mldm-ast: " << msg << " (see --help)\n";
+    return 2;
+  }
+  try {
+    if (explore->parsed()) return Explore(ex);
+    if (render->parsed()) return Render(r_scenario, r_log, r_out, r_title);
+    if (scenario->parsed()) return Scenario(s_scenario, s_out, s_json);
+  } catch (const sim::InputError& e) {
+    std::cerr << "mldm-ast: " << e.what() << '\n';
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "mldm-ast: internal error: " << e.what() << '\n';
+    return 1;
+  }
+  return 0;
+}

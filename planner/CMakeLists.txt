@@ -1,0 +1,7 @@
+add_library(mldm_planner
+  controller.cpp
+  episode_runner.cpp
+)
+add_library(mldm::planner ALIAS mldm_planner)
+target_link_libraries(mldm_planner PUBLIC mldm::sim)
+set_target_properties(mldm_planner PROPERTIES POSITION_INDEPENDENT_CODE ON)

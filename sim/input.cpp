@@ -1,0 +1,182 @@
+#include "sim/input.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+namespace mldm::sim {
+
+std::string InputError::Format(const std::string& file, const std::string& field, const std::string& value,
+                               const std::string& problem) {
+  std::string msg = file.empty() ? std::string("input") : file;
+  if (!field.empty()) msg += ": field '" + field + "'";
+  if (!value.empty()) msg += " = " + value;
+  msg += ": " + problem;
+  for (char& c : msg)
+    if (c == '\n' || c == '\r') c = ' ';
+  return msg;
+}
+
+InputError::InputError(const std::string& file, const std::string& field, const std::string& value,
+                       const std::string& problem)
+    : std::runtime_error(Format(file, field, value, problem)) {}
+
+std::string JsonNode::ValueText() const {
+  std::string s = j_->dump();
+  if (s.size() > 48) s = s.substr(0, 45) + "...";
+  return s;
+}
+
+void JsonNode::Fail(const std::string& problem) const { throw InputError(file_, path_, ValueText(), problem); }
+
+void JsonNode::RequireObject() const {
+  if (!j_->is_object()) Fail("expected an object");
+}
+
+bool JsonNode::Has(std::string_view key) const {
+  RequireObject();
+  return j_->contains(key);
+}
+
+JsonNode JsonNode::At(std::string_view key) const {
+  RequireObject();
+  const std::string child = path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+  auto it = j_->find(key);
+  if (it == j_->end()) throw InputError(file_, child, "", "missing required field");
+  return JsonNode(*it, file_, child);
+}
+
+JsonNode JsonNode::Index(std::size_t i) const {
+  return JsonNode((*j_)[i], file_, path_ + "[" + std::to_string(i) + "]");
+}
+
+std::size_t JsonNode::Size() const {
+  if (!j_->is_array()) Fail("expected an array");
+  return j_->size();
+}
+
+void JsonNode::AllowOnly(std::initializer_list<std::string_view> allowed) const {
+  RequireObject();
+  for (auto it = j_->begin(); it != j_->end(); ++it) {
+    bool ok = false;
+    for (auto a : allowed) ok = ok || it.key() == a;
+    if (!ok) {
+      const std::string child = path_.empty() ? it.key() : path_ + "." + it.key();
+      throw InputError(file_, child, JsonNode(it.value(), file_).ValueText(), "unknown field");
+    }
+  }
+}
+
+double JsonNode::Number() const {
+  if (!j_->is_number()) Fail("expected a number");
+  const double v = j_->get<double>();
+  if (!std::isfinite(v)) Fail("expected a finite number");
+  return v;
+}
+
+double JsonNode::Positive() const {
+  const double v = Number();
+  if (!(v > 0.0)) Fail("must be greater than zero");
+  return v;
+}
+
+double JsonNode::NonNegative() const {
+  const double v = Number();
+  if (v < 0.0) Fail("must not be negative");
+  return v;
+}
+
+double JsonNode::InRange(double lo, double hi) const {
+  const double v = Number();
+  if (v < lo || v > hi) {
+    std::ostringstream os;
+    os << "must be in [" << lo << ", " << hi << "]";
+    Fail(os.str());
+  }
+  return v;
+}
+
+std::int64_t JsonNode::Integer(std::int64_t lo, std::int64_t hi) const {
+  if (!j_->is_number_integer()) Fail("expected an integer");
+  if (j_->is_number_unsigned() && j_->get<std::uint64_t>() > static_cast<std::uint64_t>(INT64_MAX))
+    Fail("integer too large");
+  const auto v = j_->get<std::int64_t>();
+  if (v < lo || v > hi) Fail("must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return v;
+}
+
+std::uint64_t JsonNode::Seed() const {
+  if (j_->is_number_unsigned()) return j_->get<std::uint64_t>();
+  if (j_->is_number_integer()) Fail("a seed must not be negative");
+  Fail("expected a non-negative integer seed");
+}
+
+std::string JsonNode::String() const {
+  if (!j_->is_string()) Fail("expected a string");
+  return j_->get<std::string>();
+}
+
+bool JsonNode::Bool() const {
+  if (!j_->is_boolean()) Fail("expected true or false");
+  return j_->get<bool>();
+}
+
+nlohmann::json ParseJsonText(const std::string& text, const std::string& origin) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    std::string what = e.what();
+    // nlohmann's message: "[json.exception.parse_error.101] parse error at line 1, column 2: ..."
+    const auto pos = what.find("parse error");
+    throw InputError(origin, "", "", "malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
+  }
+}
+
+nlohmann::json ReadJsonFile(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "", "no such file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "", "cannot open the file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ParseJsonText(ss.str(), path);
+}
+
+namespace {
+std::string TempNameFor(const std::string& path) {
+  const std::filesystem::path p(path);
+  const std::string dir = p.has_parent_path() ? p.parent_path().string() + "/" : std::string();
+  return dir + "." + p.filename().string() + ".tmp." + std::to_string(::getpid());
+}
+}  // namespace
+
+void WriteFileAtomicVia(const std::string& path, const std::function<void(const std::string&)>& write) {
+  const std::string tmp = TempNameFor(path);
+  try {
+    write(tmp);
+  } catch (...) {
+    std::remove(tmp.c_str());
+    throw;
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw InputError(path, "", "", "cannot write the file: " + ec.message());
+  }
+}
+
+void WriteFileAtomic(const std::string& path, const std::function<void(std::ostream&)>& write) {
+  WriteFileAtomicVia(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(path, "", "", "cannot create the file (does its directory exist?)");
+    write(out);
+    out.flush();
+    if (!out) throw InputError(path, "", "", "write failed");
+  });
+}
+
+}  // namespace mldm::sim

@@ -1,0 +1,78 @@
+// Reading user input safely: every problem becomes an InputError naming the file, the field
+// and the value, which the command line turns into one line and exit status 2.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <initializer_list>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+namespace mldm::sim {
+
+class InputError : public std::runtime_error {
+ public:
+  InputError(const std::string& file, const std::string& field, const std::string& value,
+             const std::string& problem);
+  static std::string Format(const std::string& file, const std::string& field, const std::string& value,
+                            const std::string& problem);
+};
+
+// A JSON value together with where it came from, for error messages.
+class JsonNode {
+ public:
+  JsonNode(const nlohmann::json& j, std::string file, std::string path = "")
+      : j_(&j), file_(std::move(file)), path_(std::move(path)) {}
+
+  const nlohmann::json& json() const { return *j_; }
+  const std::string& file() const { return file_; }
+  const std::string& path() const { return path_; }
+
+  bool IsObject() const { return j_->is_object(); }
+  bool IsArray() const { return j_->is_array(); }
+  bool IsNumber() const { return j_->is_number(); }
+  bool IsString() const { return j_->is_string(); }
+  bool Has(std::string_view key) const;
+  JsonNode At(std::string_view key) const;  // the field must exist
+  JsonNode Index(std::size_t i) const;
+  std::size_t Size() const;                 // the value must be an array
+  void RequireObject() const;
+  // Every key of this object must be one of `allowed` (catches misspelt fields).
+  void AllowOnly(std::initializer_list<std::string_view> allowed) const;
+
+  double Number() const;  // finite
+  double Positive() const;
+  double NonNegative() const;
+  double InRange(double lo, double hi) const;
+  std::int64_t Integer(std::int64_t lo, std::int64_t hi) const;
+  std::uint64_t Seed() const;  // a non-negative integer up to 2^64 - 1
+  std::string String() const;
+  bool Bool() const;
+
+  // Field value with a default when absent.
+  double NumberOr(std::string_view key, double fallback) const { return Has(key) ? At(key).Number() : fallback; }
+
+  [[noreturn]] void Fail(const std::string& problem) const;
+  std::string ValueText() const;
+
+ private:
+  const nlohmann::json* j_;
+  std::string file_;
+  std::string path_;
+};
+
+// Parses the file at `path` as JSON; a missing file or a syntax error is an InputError.
+nlohmann::json ReadJsonFile(const std::string& path);
+nlohmann::json ParseJsonText(const std::string& text, const std::string& origin);
+
+// Writes through a temporary file in the same directory and renames it into place, so a
+// crash or an error never leaves half a file. `write` fills the stream.
+void WriteFileAtomic(const std::string& path, const std::function<void(std::ostream&)>& write);
+// For writers that need a file name of their own (cairo): calls `write(tmp_path)` then renames.
+void WriteFileAtomicVia(const std::string& path, const std::function<void(const std::string&)>& write);
+
+}  // namespace mldm::sim

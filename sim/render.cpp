@@ -1,0 +1,281 @@
+#include "sim/render.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include <cairo-svg.h>
+#include <cairo.h>
+
+#include "sim/input.h"
+
+namespace mldm::sim {
+
+namespace {
+
+struct Rgb {
+  double r, g, b;
+};
+
+constexpr Rgb kSolid{0.80, 0.80, 0.80};
+constexpr Rgb kFree{1.0, 1.0, 1.0};
+constexpr Rgb kLethal{0.30, 0.0, 0.36};
+constexpr Rgb kCovered{0.25, 0.55, 0.95};
+constexpr Rgb kWall{0.18, 0.18, 0.20};
+constexpr Rgb kFence{0.95, 0.55, 0.0};
+constexpr Rgb kPath{0.85, 0.05, 0.10};
+constexpr Rgb kStart{0.05, 0.65, 0.20};
+
+Rgb Mix(Rgb a, Rgb b, double t) { return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t}; }
+
+// Risk 0 -> white, small -> yellow, 1 -> red.
+Rgb RiskColor(double risk) {
+  if (risk <= 0.0) return kFree;
+  const Rgb yellow{1.0, 0.92, 0.35}, red{0.90, 0.15, 0.10};
+  return risk < 0.15 ? Mix(kFree, yellow, risk / 0.15) : Mix(yellow, red, (risk - 0.15) / 0.85);
+}
+
+std::uint32_t Pack(Rgb c) {
+  auto byte = [](double v) { return static_cast<std::uint32_t>(std::lround(std::clamp(v, 0.0, 1.0) * 255.0)); };
+  return 0xFF000000u | (byte(c.r) << 16) | (byte(c.g) << 8) | byte(c.b);
+}
+
+void SetColor(cairo_t* cr, Rgb c, double alpha = 1.0) { cairo_set_source_rgba(cr, c.r, c.g, c.b, alpha); }
+
+void TracePoints(cairo_t* cr, const std::vector<Vec2>& pts, bool closed) {
+  cairo_move_to(cr, pts[0].x, pts[0].y);
+  for (std::size_t i = 1; i < pts.size(); ++i) cairo_line_to(cr, pts[i].x, pts[i].y);
+  if (closed) cairo_close_path(cr);
+}
+
+void TraceShape(cairo_t* cr, const Shape& s) {
+  if (const auto* c = std::get_if<Circle>(&s)) {
+    cairo_new_sub_path(cr);
+    cairo_arc(cr, c->center.x, c->center.y, c->radius, 0, 2 * std::numbers::pi);
+  } else if (const auto* p = std::get_if<Polygon>(&s)) {
+    TracePoints(cr, p->points, true);
+  } else {
+    const auto& ch = std::get<Chain>(s);
+    TracePoints(cr, ch.points, ch.closed);
+  }
+}
+
+// Draws solid shapes filled and chains as lines; line widths are given in pixels.
+void DrawSolid(cairo_t* cr, const Shape& s, double px) {
+  SetColor(cr, kWall);
+  TraceShape(cr, s);
+  if (std::holds_alternative<Chain>(s)) {
+    cairo_set_line_width(cr, 2.0 * px);
+    cairo_stroke(cr);
+  } else {
+    cairo_fill(cr);
+  }
+}
+
+void Legend(cairo_t* cr, double x, double y, Rgb c, const char* label, bool line = false) {
+  SetColor(cr, c);
+  if (line) {
+    cairo_set_line_width(cr, 3);
+    cairo_move_to(cr, x, y + 6);
+    cairo_line_to(cr, x + 18, y + 6);
+    cairo_stroke(cr);
+  } else {
+    cairo_rectangle(cr, x, y, 18, 12);
+    cairo_fill(cr);
+  }
+  cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+  cairo_move_to(cr, x + 24, y + 11);
+  cairo_show_text(cr, label);
+}
+
+}  // namespace
+
+void Render(const World& world, const EpisodeLog* log, const std::string& out_path, const RenderOptions& options) {
+  const auto dot = out_path.rfind('.');
+  const std::string ext = dot == std::string::npos ? "" : out_path.substr(dot);
+  if (ext != ".png" && ext != ".svg")
+    throw InputError(out_path, "--out", out_path, "the picture must end in .png or .svg");
+
+  const ScenarioSpec& sc = world.scenario();
+  const Vec2 size = sc.bounds_max - sc.bounds_min;
+  const double scale = options.max_side_px / std::max(size.x, size.y);
+  const double px = 1.0 / scale;  // one pixel in metres
+  const int margin = 16, title_h = 40, legend_h = 34;
+  const int map_w = static_cast<int>(std::ceil(size.x * scale)), map_h = static_cast<int>(std::ceil(size.y * scale));
+  const int width = map_w + 2 * margin, height = map_h + 2 * margin + title_h + legend_h;
+
+  // The raster layers at coverage-grid resolution: free space, true terrain risk, lethal
+  // cells, covered area.
+  const GridSpec& g = world.coverage_grid();
+  cairo_surface_t* raster = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, g.nx, g.ny);
+  {
+    cairo_surface_flush(raster);
+    auto* data = cairo_image_surface_get_data(raster);
+    const int stride = cairo_image_surface_get_stride(raster);
+    const auto& free = world.free_cells();
+    const RiskModel& risk = world.params().terrain_sensor.risk;
+    const bool same_grid = log && log->coverage_grid.nx == g.nx && log->coverage_grid.ny == g.ny;
+    for (int y = 0; y < g.ny; ++y) {
+      auto* row = reinterpret_cast<std::uint32_t*>(data + static_cast<std::ptrdiff_t>(y) * stride);
+      for (int x = 0; x < g.nx; ++x) {
+        const std::size_t i = g.Index(x, y);
+        const Vec2 c = g.Center(x, y);
+        Rgb color = kSolid;
+        if (free[i]) {
+          color = world.terrain().IsLethal(c) ? kLethal : RiskColor(TrueRisk(world.terrain().FeaturesAt(c), risk));
+          if (same_grid && log->covered[i]) color = Mix(color, kCovered, 0.45);
+        }
+        row[x] = Pack(color);
+      }
+    }
+    cairo_surface_mark_dirty(raster);
+  }
+
+  auto draw = [&](cairo_surface_t* surface) {
+    cairo_t* cr = cairo_create(surface);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+
+    cairo_save(cr);
+    cairo_translate(cr, margin, margin + title_h + map_h);
+    cairo_scale(cr, scale, -scale);
+    cairo_translate(cr, -sc.bounds_min.x, -sc.bounds_min.y);
+    // Raster: cell (x, y) covers [origin + x res, origin + (x+1) res] in world units.
+    cairo_save(cr);
+    cairo_translate(cr, g.origin.x, g.origin.y);
+    cairo_scale(cr, g.resolution_m, g.resolution_m);
+    cairo_set_source_surface(cr, raster, 0, 0);
+    cairo_pattern_set_filter(cairo_get_source(cr), CAIRO_FILTER_NEAREST);
+    cairo_rectangle(cr, 0, 0, g.nx, g.ny);
+    cairo_fill(cr);
+    cairo_restore(cr);
+
+    for (const auto& s : sc.walls) DrawSolid(cr, s, px);
+    for (const auto& s : sc.obstacles) DrawSolid(cr, s, px);
+    cairo_set_line_width(cr, 2.0 * px);
+    SetColor(cr, kWall);
+    cairo_rectangle(cr, sc.bounds_min.x, sc.bounds_min.y, size.x, size.y);
+    cairo_stroke(cr);
+    const double dash[] = {6.0 * px, 4.0 * px};
+    cairo_set_dash(cr, dash, 2, 0);
+    cairo_set_line_width(cr, 3.0 * px);
+    for (const auto& s : sc.fences) {
+      SetColor(cr, kFence);
+      TraceShape(cr, s);
+      cairo_stroke(cr);
+    }
+    cairo_set_dash(cr, nullptr, 0, 0);
+
+    if (log && !log->samples.empty()) {
+      SetColor(cr, kPath, 0.9);
+      cairo_set_line_width(cr, 2.0 * px);
+      cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+      cairo_move_to(cr, log->samples[0].truth.x, log->samples[0].truth.y);
+      for (const auto& s : log->samples) cairo_line_to(cr, s.truth.x, s.truth.y);
+      cairo_stroke(cr);
+      // The robot's footprint where the episode ended.
+      const Pose2 end = log->samples.back().truth;
+      const OrientedBox box = world.Footprint(end);
+      SetColor(cr, kPath);
+      TracePoints(cr, box.Corners(), true);
+      cairo_fill(cr);
+    }
+    // Start: a triangle pointing along the start heading.
+    {
+      const Pose2 st = sc.start;
+      const double r = 14 * px, c = std::cos(st.theta), s = std::sin(st.theta);
+      SetColor(cr, kStart);
+      cairo_move_to(cr, st.x + r * c, st.y + r * s);
+      cairo_line_to(cr, st.x + r * std::cos(st.theta + 2.5), st.y + r * std::sin(st.theta + 2.5));
+      cairo_line_to(cr, st.x + r * std::cos(st.theta - 2.5), st.y + r * std::sin(st.theta - 2.5));
+      cairo_close_path(cr);
+      cairo_fill(cr);
+    }
+    if (log) {
+      for (const Event& e : log->events) {
+        const double r = 11 * px;
+        if (e.kind == EventKind::kCollision) {
+          cairo_set_source_rgb(cr, 0.95, 0.1, 0.1);
+          cairo_new_sub_path(cr);
+          cairo_arc(cr, e.where.x, e.where.y, r, 0, 2 * std::numbers::pi);
+          cairo_fill(cr);
+          cairo_set_source_rgb(cr, 1, 1, 1);
+          cairo_set_line_width(cr, 2.5 * px);
+          const double k = r * 0.55;
+          cairo_move_to(cr, e.where.x - k, e.where.y - k);
+          cairo_line_to(cr, e.where.x + k, e.where.y + k);
+          cairo_move_to(cr, e.where.x - k, e.where.y + k);
+          cairo_line_to(cr, e.where.x + k, e.where.y - k);
+          cairo_stroke(cr);
+        } else {
+          SetColor(cr, kLethal);
+          cairo_new_sub_path(cr);
+          cairo_arc(cr, e.where.x, e.where.y, r * 1.2, 0, 2 * std::numbers::pi);
+          cairo_fill(cr);
+          cairo_set_source_rgb(cr, 1, 0.85, 0);
+          cairo_new_sub_path(cr);
+          cairo_arc(cr, e.where.x, e.where.y, r * 0.5, 0, 2 * std::numbers::pi);
+          cairo_fill(cr);
+        }
+      }
+    }
+    cairo_restore(cr);
+
+    // Title and legend in pixel coordinates.
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
+    cairo_set_font_size(cr, 18);
+    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+    std::string title = options.title.empty() ? sc.name : options.title;
+    char buf[256];
+    if (log && !log->samples.empty()) {
+      const auto& last = log->samples.back();
+      int collisions = 0, hazards = 0;
+      for (const Event& e : log->events) (e.kind == EventKind::kCollision ? collisions : hazards)++;
+      std::snprintf(buf, sizeof buf, "  seed %llu  |  %.0f s  |  covered %.0f m2  |  %d collision%s, %d hazard%s",
+                    static_cast<unsigned long long>(log->seed), last.time_s, last.covered_m2, collisions,
+                    collisions == 1 ? "" : "s", hazards, hazards == 1 ? "" : "s");
+      title += buf;
+    } else {
+      std::snprintf(buf, sizeof buf, "  |  %.0f x %.0f m  |  free %.0f m2", size.x, size.y, world.FreeAreaM2());
+      title += buf;
+    }
+    cairo_move_to(cr, margin, margin + 22);
+    cairo_show_text(cr, title.c_str());
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr, 13);
+    const double ly = margin + title_h + map_h + 12;
+    double lx = margin;
+    Legend(cr, lx, ly, kWall, "wall / obstacle"); lx += 140;
+    Legend(cr, lx, ly, kFence, "fence (seen through)", true); lx += 170;
+    Legend(cr, lx, ly, RiskColor(0.6), "terrain risk"); lx += 120;
+    Legend(cr, lx, ly, kLethal, "drop-off"); lx += 100;
+    Legend(cr, lx, ly, Mix(kFree, kCovered, 0.45), "covered"); lx += 100;
+    Legend(cr, lx, ly, kPath, "path", true); lx += 80;
+    Legend(cr, lx, ly, kStart, "start"); lx += 80;
+    Legend(cr, lx, ly, {0.95, 0.1, 0.1}, "collision"); lx += 100;
+    Legend(cr, lx, ly, kLethal, "hazard");
+    cairo_destroy(cr);
+  };
+
+  WriteFileAtomicVia(out_path, [&](const std::string& tmp) {
+    cairo_status_t status;
+    if (ext == ".png") {
+      cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width, height);
+      draw(surface);
+      status = cairo_surface_write_to_png(surface, tmp.c_str());
+      cairo_surface_destroy(surface);
+    } else {
+      cairo_surface_t* surface = cairo_svg_surface_create(tmp.c_str(), width, height);
+      draw(surface);
+      cairo_surface_finish(surface);
+      status = cairo_surface_status(surface);
+      cairo_surface_destroy(surface);
+    }
+    if (status != CAIRO_STATUS_SUCCESS)
+      throw InputError(out_path, "", "", std::string("cannot write the picture: ") + cairo_status_to_string(status));
+  });
+  cairo_surface_destroy(raster);
+}
+
+}  // namespace mldm::sim

@@ -1,0 +1,48 @@
+// What the robot believes about the ground: per terrain cell, the inverse-variance fusion of
+// every noisy feature measurement so far, and the perceived risk as the CVaR of the risk
+// under that Gaussian belief (sim/terrain.h).
+#pragma once
+
+#include <span>
+
+#include "sim/grid.h"
+#include "sim/params.h"
+#include "sim/rng.h"
+
+namespace mldm::sim {
+
+class World;
+
+struct FeatureBelief {
+  float slope_rad = 0.0f;
+  float step_m = 0.0f;
+  float roughness_m = 0.0f;
+  // Sum of measurement weights w = 1 / (1 + r / r_ref)^2; each feature's variance is
+  // base_noise^2 / weight. Zero: never observed.
+  float weight = 0.0f;
+  bool operator==(const FeatureBelief&) const = default;
+};
+
+class TerrainBelief {
+ public:
+  TerrainBelief() = default;
+  explicit TerrainBelief(const GridSpec& terrain_grid) : grid_(terrain_grid), cells_(grid_.nx, grid_.ny, {}) {}
+
+  // Measures every terrain cell within range and in line of sight (given the noiseless scan
+  // taken at `pose`) and fuses the measurements. Returns the number of cells measured.
+  std::size_t Observe(const World& world, const Pose2& pose, std::span<const float> true_ranges, Rng& rng);
+
+  const GridSpec& grid() const { return grid_; }
+  FeatureBelief At(int ix, int iy) const { return cells_.Get(ix, iy); }
+  bool Observed(int ix, int iy) const { return cells_.Get(ix, iy).weight > 0.0f; }
+  // CVaR_alpha of the risk under the belief; 1 for a cell never observed (unknown is unsafe).
+  double PerceivedRisk(int ix, int iy, const TerrainSensorParams& p) const;
+
+  const TiledGrid<FeatureBelief>& cells() const { return cells_; }
+
+ private:
+  GridSpec grid_;
+  TiledGrid<FeatureBelief> cells_;
+};
+
+}  // namespace mldm::sim

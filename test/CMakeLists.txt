@@ -1,0 +1,18 @@
+include(GoogleTest)
+add_executable(mldm_tests
+  sim/coverage_test.cpp
+  sim/episode_test.cpp
+  sim/generators_test.cpp
+  sim/geometry_test.cpp
+  sim/rng_test.cpp
+  sim/scenario_test.cpp
+  sim/terrain_test.cpp
+  sim/world_test.cpp
+  planner/controller_test.cpp
+)
+target_link_libraries(mldm_tests PRIVATE mldm::planner GTest::gtest_main GTest::gmock)
+target_compile_definitions(mldm_tests PRIVATE MLDM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(mldm_tests DISCOVERY_TIMEOUT 60)
+
+add_test(NAME cli.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.explore_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/explore_render_test.sh $<TARGET_FILE:mldm-ast>)

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Bad input to the command line: one line on stderr naming the file/field/value, exit
+# status 2, and nothing written.
+set -u
+bin="$1"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+passed=0
+
+expect_error() {  # expect_error "description" "substring" -- args...
+  local what="$1" needle="$2"
+  shift 3
+  local out="$tmp/out.png" log="$tmp/out.log"
+  rm -f "$out" "$log"
+  "$bin" "$@" >"$tmp/stdout" 2>"$tmp/stderr" </dev/null
+  local rc=$?
+  local lines
+  lines=$(wc -l <"$tmp/stderr")
+  if [ "$rc" -ne 2 ]; then echo "FAIL $what: exit $rc, expected 2"; cat "$tmp/stderr"; fail=$((fail + 1)); return; fi
+  if [ "$lines" -ne 1 ]; then echo "FAIL $what: $lines lines on stderr"; cat "$tmp/stderr"; fail=$((fail + 1)); return; fi
+  if ! grep -qF -- "$needle" "$tmp/stderr"; then echo "FAIL $what: stderr lacks '$needle':"; cat "$tmp/stderr"; fail=$((fail + 1)); return; fi
+  if [ -e "$out" ] || [ -e "$log" ] || ls -A "$tmp" | grep -q '\.tmp\.'; then echo "FAIL $what: a file was written"; fail=$((fail + 1)); return; fi
+  passed=$((passed + 1))
+}
+
+printf '{"format": "mldm-ast/scenario@1", "bounds": ' >"$tmp/malformed.json"
+printf '{"format": "mldm-ast/scenario@1", "bounds": {"min": [0, 0], "max": [10, 10]}, "start": {"x": "five", "y": 5}}' >"$tmp/wrongtype.json"
+printf '{"format": "mldm-ast/scenario@1", "bounds": {"min": [0, 0], "max": [10, 10]}, "start": {"x": 5, "y": 5}, "obstacles": [{"circle": {"center": [2, 2], "radius": 0}}]}' >"$tmp/zero.json"
+printf '{"format": "mldm-ast/scenario@1", "generator": {"family": "volcano"}}' >"$tmp/gen.json"
+printf '{"format": "mldm-ast/scenario@1", "generator": {"family": "maze", "params": {"rows": -4}}}' >"$tmp/param.json"
+printf '{"format": "mldm-ast/scenario@1", "bounds": {"min": [0, 0], "max": [10, 10]}, "start": {"x": 5, "y": 5}, "rocks": []}' >"$tmp/unknown.json"
+printf '{"format": "mldm-ast/scenario@1", "bounds": {"min": [0, 0], "max": [10, 10]}, "start": {"x": 5, "y": 5, "theta": NaN}}' >"$tmp/nan.json"
+printf 'not a log\n' >"$tmp/bad.log"
+
+expect_error "missing file" "$tmp/none.json" -- explore --scenario "$tmp/none.json" --log "$tmp/out.log"
+expect_error "malformed JSON" "malformed JSON" -- explore --scenario "$tmp/malformed.json" --log "$tmp/out.log"
+expect_error "wrong type" "field 'start.x' = \"five\"" -- explore --scenario "$tmp/wrongtype.json" --log "$tmp/out.log"
+expect_error "zero size" "field 'obstacles[0].circle.radius' = 0" -- explore --scenario "$tmp/zero.json" --log "$tmp/out.log"
+expect_error "unknown generator" "field 'generator.family' = \"volcano\"" -- explore --scenario "$tmp/gen.json" --log "$tmp/out.log"
+expect_error "bad generator parameter" "generator.params.rows" -- explore --scenario "$tmp/param.json" --log "$tmp/out.log"
+expect_error "unknown field" "field 'rocks'" -- explore --scenario "$tmp/unknown.json" --log "$tmp/out.log"
+expect_error "NaN in JSON" "malformed JSON" -- explore --scenario "$tmp/nan.json" --log "$tmp/out.log"
+expect_error "unknown option" "--speed" -- explore --scenario maze --speed 3 --log "$tmp/out.log"
+expect_error "negative minutes" "--minutes" -- explore --scenario maze --minutes -1 --log "$tmp/out.log"
+expect_error "NaN minutes" "--minutes" -- explore --scenario maze --minutes nan --log "$tmp/out.log"
+expect_error "negative seed" "--seed" -- explore --scenario maze --seed -5 --log "$tmp/out.log"
+expect_error "unknown scenario seed" "maze:x" -- explore --scenario maze:x --log "$tmp/out.log"
+expect_error "bad log" "$tmp/bad.log" -- render "$tmp/bad.log" --out "$tmp/out.png"
+expect_error "bad picture type" "--out" -- render --scenario maze --out "$tmp/out.gif"
+expect_error "no subcommand" "subcommand" --
+
+# --help works everywhere and exits 0.
+for sub in "" explore render scenario; do
+  if ! "$bin" $sub --help >/dev/null 2>&1; then echo "FAIL $sub --help"; fail=$((fail + 1)); else passed=$((passed + 1)); fi
+done
+
+echo "$passed passed, $fail failed"
+[ "$fail" -eq 0 ]
