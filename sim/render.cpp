@@ -19,6 +19,7 @@ struct Rgb {
 };
 
 constexpr Rgb kSolid{0.80, 0.80, 0.80};
+constexpr Rgb kUnreachable{0.50, 0.60, 0.85};
 constexpr Rgb kFree{1.0, 1.0, 1.0};
 constexpr Rgb kLethal{0.30, 0.0, 0.36};
 constexpr Rgb kCovered{0.25, 0.55, 0.95};
@@ -114,6 +115,18 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
     auto* data = cairo_image_surface_get_data(raster);
     const int stride = cairo_image_surface_get_stride(raster);
     const auto& free = world.free_cells();
+    const auto& seen = world.seen_cells();
+    // Cells whose centres lie inside a solid polygon or circle get the floor colour: the
+    // shape is drawn over them, and the part of the cell outside it shows floor, not rock.
+    std::vector<std::uint8_t> under_solid(g.size(), 0);
+    for (const auto* list : {&sc.walls, &sc.obstacles})
+      for (const auto& shape : *list) {
+        if (std::holds_alternative<Chain>(shape)) continue;
+        const Aabb b = BoundsOf(shape);
+        for (int y = std::max(0, g.CellY(b.lo.y)); y <= std::min(g.ny - 1, g.CellY(b.hi.y)); ++y)
+          for (int x = std::max(0, g.CellX(b.lo.x)); x <= std::min(g.nx - 1, g.CellX(b.hi.x)); ++x)
+            if (PointInShape(shape, g.Center(x, y))) under_solid[g.Index(x, y)] = 1;
+      }
     const RiskModel& risk = world.params().terrain_sensor.risk;
     const bool same_grid = log && log->coverage_grid.nx == g.nx && log->coverage_grid.ny == g.ny;
     for (int y = 0; y < g.ny; ++y) {
@@ -122,9 +135,12 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
         const std::size_t i = g.Index(x, y);
         const Vec2 c = g.Center(x, y);
         Rgb color = kSolid;
-        if (free[i]) {
+        if (free[i] || seen[i]) {
           color = world.terrain().IsLethal(c) ? kLethal : RiskColor(TrueRisk(world.terrain().FeaturesAt(c), risk));
+          if (!free[i]) color = Mix(color, kUnreachable, 0.6);  // seen through a fence, unreachable
           if (same_grid && log->covered[i]) color = Mix(color, kCovered, 0.45);
+        } else if (under_solid[i]) {
+          color = kFree;
         }
         row[x] = Pack(color);
       }
@@ -248,6 +264,7 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
     double lx = margin;
     Legend(cr, lx, ly, kWall, "wall / obstacle"); lx += 140;
     Legend(cr, lx, ly, kFence, "fence (seen through)", true); lx += 170;
+    Legend(cr, lx, ly, Mix(kFree, kUnreachable, 0.6), "behind a fence"); lx += 130;
     Legend(cr, lx, ly, RiskColor(0.6), "terrain risk"); lx += 120;
     Legend(cr, lx, ly, kLethal, "drop-off"); lx += 100;
     Legend(cr, lx, ly, Mix(kFree, kCovered, 0.45), "covered"); lx += 100;

@@ -293,17 +293,17 @@ double World::FootprintClearanceBox2d(const OrientedBox& box, double cap_m) cons
   return best;
 }
 
-void World::BuildFreeSpace() {
-  const GridSpec& g = coverage_grid_;
-  free_cells_.assign(g.size(), 0);
-  const int sx = g.CellX(scenario_.start.x), sy = g.CellY(scenario_.start.y);
+namespace {
+
+// Cells whose centres are reachable from `from` through `grid`'s geometry, neighbour centre to
+// neighbour centre (4-connected).
+std::vector<std::uint8_t> FloodFill(const GridSpec& g, const RayGrid& geometry, Vec2 from) {
+  std::vector<std::uint8_t> cells(g.size(), 0);
+  const int sx = g.CellX(from.x), sy = g.CellY(from.y);
+  if (!g.Contains(sx, sy) || geometry.Blocked(from, g.Center(sx, sy))) return cells;
   std::deque<std::pair<int, int>> queue;
-  const std::size_t start = g.Index(sx, sy);
-  // The start cell's centre may be off the start pose; it is free if reachable from it.
-  if (!motion_.Blocked(scenario_.start.position(), g.Center(sx, sy))) {
-    free_cells_[start] = 1;
-    queue.emplace_back(sx, sy);
-  }
+  cells[g.Index(sx, sy)] = 1;
+  queue.emplace_back(sx, sy);
   while (!queue.empty()) {
     const auto [x, y] = queue.front();
     queue.pop_front();
@@ -312,13 +312,21 @@ void World::BuildFreeSpace() {
     for (int k = 0; k < 4; ++k) {
       const int nx = x + kDx[k], ny = y + kDy[k];
       if (!g.Contains(nx, ny)) continue;
-      std::uint8_t& cell = free_cells_[g.Index(nx, ny)];
-      if (cell || motion_.Blocked(c, g.Center(nx, ny))) continue;
+      std::uint8_t& cell = cells[g.Index(nx, ny)];
+      if (cell || geometry.Blocked(c, g.Center(nx, ny))) continue;
       cell = 1;
       queue.emplace_back(nx, ny);
     }
   }
+  return cells;
+}
+
+}  // namespace
+
+void World::BuildFreeSpace() {
+  free_cells_ = FloodFill(coverage_grid_, motion_, scenario_.start.position());
   free_cell_count_ = static_cast<std::size_t>(std::count(free_cells_.begin(), free_cells_.end(), 1));
+  seen_cells_ = scenario_.fences.empty() ? free_cells_ : FloodFill(coverage_grid_, sight_, scenario_.start.position());
 }
 
 }  // namespace mldm::sim

@@ -58,6 +58,9 @@ class World {
   // Free space: coverage-grid cells whose centres are reachable from the start without
   // crossing motion-blocking geometry (4-neighbour flood fill, centre to centre).
   const std::vector<std::uint8_t>& free_cells() const { return free_cells_; }
+  // The same flood fill through sight-blocking geometry only: free cells plus those seen
+  // through fences, which the robot can see (and cover) but not reach.
+  const std::vector<std::uint8_t>& seen_cells() const { return seen_cells_; }
   double FreeAreaM2() const { return static_cast<double>(free_cell_count_) * coverage_grid_.CellArea(); }
 
  private:
@@ -84,6 +87,7 @@ class World {
   std::vector<FixturePrimitives> fixtures_;
   std::unique_ptr<b2World> b2world_;
   std::vector<std::uint8_t> free_cells_;
+  std::vector<std::uint8_t> seen_cells_;
   std::size_t free_cell_count_ = 0;
 };
 
