@@ -70,6 +70,10 @@ World::World(ScenarioSpec scenario, SimParams params) : scenario_(std::move(scen
   motion_ = RayGrid(std::move(motion.segments), std::move(motion.circles), scenario_.bounds_min, scenario_.bounds_max, 2.0);
 
   BuildBox2d();
+  for (int i = 0; i < params_.lidar.beams; ++i) {
+    const double a = BeamAngle(i, params_.lidar.beams);
+    beam_dirs_.push_back({std::cos(a), std::sin(a)});
+  }
 
   const OrientedBox start_box = Footprint(scenario_.start);
   if (FootprintClearance(start_box, 0.05) <= 0.0)
@@ -229,6 +233,14 @@ double World::CastRay(Vec2 origin, double angle, double max_range) const {
 void World::Scan(const Pose2& pose, double max_range, std::span<float> ranges) const {
   const int n = static_cast<int>(ranges.size());
   const Vec2 o = pose.position();
+  if (static_cast<std::size_t>(n) == beam_dirs_.size()) {
+    // Rotate the precomputed beam directions instead of two trigonometric calls per beam.
+    const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+    for (int i = 0; i < n; ++i)
+      ranges[static_cast<std::size_t>(i)] =
+          static_cast<float>(sight_.Cast(o, Rotate(beam_dirs_[static_cast<std::size_t>(i)], c, s), max_range));
+    return;
+  }
   for (int i = 0; i < n; ++i) {
     const double a = pose.theta + BeamAngle(i, n);
     ranges[static_cast<std::size_t>(i)] = static_cast<float>(sight_.Cast(o, {std::cos(a), std::sin(a)}, max_range));

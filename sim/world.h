@@ -85,6 +85,7 @@ class World {
     bool blocks_sight = true;
   };
   std::vector<FixturePrimitives> fixtures_;
+  std::vector<Vec2> beam_dirs_;  // unit vectors of the LiDAR beams relative to the heading
   std::unique_ptr<b2World> b2world_;
   std::vector<std::uint8_t> free_cells_;
   std::vector<std::uint8_t> seen_cells_;
