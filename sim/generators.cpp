@@ -155,7 +155,7 @@ ScenarioSpec GenerateSubway(const GeneratorSpec& gen, const std::string& file) {
   const Params params(gen, file);
   params.node().AllowOnly({"rows", "cols", "room_min_m", "room_max_m", "wall_m", "door_min_m", "door_max_m",
                            "extra_door_p", "chamfer_p", "chamfer_min_m", "chamfer_max_m"});
-  const int rows = params.Count("rows", 4, 1, 20);
+  const int rows = params.Count("rows", 5, 1, 20);
   const int cols = params.Count("cols", 5, 1, 20);
   const double room_min_m = params.Real("room_min_m", 18.0, 6.0, 100.0);
   const double room_max_m = params.Real("room_max_m", 26.0, 6.0, 100.0);
@@ -761,8 +761,8 @@ ScenarioSpec GenerateCave(const GeneratorSpec& gen, const std::string& file) {
   const Params params(gen, file);
   params.node().AllowOnly({"size_m", "chambers", "chamber_min_m", "chamber_max_m", "extra_links", "passage_min_m",
                            "passage_max_m", "spurs", "rocks", "slopes", "rough_patches", "dropoffs"});
-  const double size_m = params.Real("size_m", 150.0, 60.0, 400.0);
-  const int chamber_count = params.Count("chambers", 16, 2, 200);
+  const double size_m = params.Real("size_m", 160.0, 60.0, 400.0);
+  const int chamber_count = params.Count("chambers", 22, 2, 200);
   const double chamber_min_m = params.Real("chamber_min_m", 7.0, 3.0, 40.0);
   const double chamber_max_m = params.Real("chamber_max_m", 13.0, 3.0, 40.0);
   const int extra_links = params.Count("extra_links", 3, 0, 200);

@@ -107,9 +107,9 @@ TEST(Generators, FreeAreaIsLargeAndWorldIsModerate) {
       EXPECT_GE(spec.stated_free_area_m2, 5000.0) << name;
       const Vec2 size = spec.bounds_max - spec.bounds_min;
       EXPECT_GE(size.x, 80.0) << name;
-      EXPECT_LE(size.x, 160.0) << name;
+      EXPECT_LE(size.x, 180.0) << name;
       EXPECT_GE(size.y, 80.0) << name;
-      EXPECT_LE(size.y, 160.0) << name;
+      EXPECT_LE(size.y, 180.0) << name;
       EXPECT_LE(spec.stated_free_area_m2, size.x * size.y) << name;
     }
 }
