@@ -1,6 +1,9 @@
 add_library(mldm_planner
+  astar.cpp
   controller.cpp
   episode_runner.cpp
+  frontier.cpp
+  robot_map.cpp
 )
 add_library(mldm::planner ALIAS mldm_planner)
 target_link_libraries(mldm_planner PUBLIC mldm::sim)

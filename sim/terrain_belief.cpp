@@ -33,17 +33,20 @@ std::size_t TerrainBelief::Observe(const World& world, const Pose2& pose, std::s
       const double m_slope = f.slope_rad + p.slope_noise_rad * scale * rng.Normal();
       const double m_step = f.step_m + p.step_noise_m * scale * rng.Normal();
       const double m_rough = f.roughness_m + p.roughness_noise_m * scale * rng.Normal();
-      const double w = 1.0 / (scale * scale);
-      FeatureBelief& b = cells_.Mutable(x, y);
-      const double total = b.weight + w;
-      b.slope_rad = static_cast<float>((b.slope_rad * b.weight + m_slope * w) / total);
-      b.step_m = static_cast<float>((b.step_m * b.weight + m_step * w) / total);
-      b.roughness_m = static_cast<float>((b.roughness_m * b.weight + m_rough * w) / total);
-      b.weight = static_cast<float>(total);
+      Fuse(x, y, {m_slope, m_step, m_rough}, 1.0 / (scale * scale));
       ++measured;
     }
   }
   return measured;
+}
+
+void TerrainBelief::Fuse(int ix, int iy, const TerrainFeatures& m, double w) {
+  FeatureBelief& b = cells_.Mutable(ix, iy);
+  const double total = b.weight + w;
+  b.slope_rad = static_cast<float>((b.slope_rad * b.weight + m.slope_rad * w) / total);
+  b.step_m = static_cast<float>((b.step_m * b.weight + m.step_m * w) / total);
+  b.roughness_m = static_cast<float>((b.roughness_m * b.weight + m.roughness_m * w) / total);
+  b.weight = static_cast<float>(total);
 }
 
 double TerrainBelief::PerceivedRisk(int ix, int iy, const TerrainSensorParams& p) const {

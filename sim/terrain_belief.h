@@ -8,6 +8,7 @@
 #include "sim/grid.h"
 #include "sim/params.h"
 #include "sim/rng.h"
+#include "sim/scenario.h"
 
 namespace mldm::sim {
 
@@ -31,6 +32,9 @@ class TerrainBelief {
   // Measures every terrain cell within range and in line of sight (given the noiseless scan
   // taken at `pose`) and fuses the measurements. Returns the number of cells measured.
   std::size_t Observe(const World& world, const Pose2& pose, std::span<const float> true_ranges, Rng& rng);
+
+  // Fuses one measurement of a cell's features with weight w (sim/terrain_belief.cpp).
+  void Fuse(int ix, int iy, const TerrainFeatures& measured, double w);
 
   const GridSpec& grid() const { return grid_; }
   FeatureBelief At(int ix, int iy) const { return cells_.Get(ix, iy); }

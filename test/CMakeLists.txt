@@ -8,7 +8,10 @@ add_executable(mldm_tests
   sim/scenario_test.cpp
   sim/terrain_test.cpp
   sim/world_test.cpp
+  planner/astar_test.cpp
   planner/controller_test.cpp
+  planner/frontier_test.cpp
+  planner/robot_map_test.cpp
 )
 target_link_libraries(mldm_tests PRIVATE mldm::planner GTest::gtest_main GTest::gmock)
 target_compile_definitions(mldm_tests PRIVATE MLDM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

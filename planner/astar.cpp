@@ -1,0 +1,131 @@
+#include "planner/astar.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <queue>
+
+#include "sim/terrain.h"
+
+namespace mldm::planner {
+
+namespace {
+constexpr float kInf = std::numeric_limits<float>::infinity();
+}
+
+CostGrid::CostGrid(const RobotMap& map, const sim::TerrainBelief& terrain, const sim::TerrainSensorParams& sensor,
+                   const CostParams& p, sim::Vec2 lo, sim::Vec2 hi) {
+  const sim::GridSpec& mg = map.grid();
+  const int x0 = std::max(0, mg.CellX(lo.x)), x1 = std::min(mg.nx - 1, mg.CellX(hi.x));
+  const int y0 = std::max(0, mg.CellY(lo.y)), y1 = std::min(mg.ny - 1, mg.CellY(hi.y));
+  grid_.resolution_m = mg.resolution_m;
+  grid_.origin = {mg.origin.x + x0 * mg.resolution_m, mg.origin.y + y0 * mg.resolution_m};
+  grid_.nx = std::max(0, x1 - x0 + 1);
+  grid_.ny = std::max(0, y1 - y0 + 1);
+  const std::size_t n = grid_.size();
+  std::vector<std::uint8_t> occupied(n, 0);
+  std::vector<CellState> state(n);
+  for (int y = 0; y < grid_.ny; ++y)
+    for (int x = 0; x < grid_.nx; ++x) {
+      const CellState s = map.State(x0 + x, y0 + y);
+      state[grid_.Index(x, y)] = s;
+      occupied[grid_.Index(x, y)] = s == CellState::kOccupied;
+    }
+  clearance_m_ = sim::DistanceTransform(occupied, grid_.nx, grid_.ny);
+  for (float& d : clearance_m_) d *= static_cast<float>(grid_.resolution_m);
+  cost_.assign(n, kInf);
+  risk_.assign(n, 0.0f);
+  const sim::GridSpec& tg = terrain.grid();
+  for (int y = 0; y < grid_.ny; ++y)
+    for (int x = 0; x < grid_.nx; ++x) {
+      const std::size_t i = grid_.Index(x, y);
+      const sim::Vec2 c = grid_.Center(x, y);
+      const int tx = tg.CellX(c.x), ty = tg.CellY(c.y);
+      double risk = p.unobserved_risk;
+      if (tg.Contains(tx, ty) && terrain.Observed(tx, ty)) risk = terrain.PerceivedRisk(tx, ty, sensor);
+      risk_[i] = static_cast<float>(risk);
+      if (state[i] == CellState::kOccupied) continue;
+      if (state[i] == CellState::kUnknown && !p.unknown_passable) continue;
+      const double d = clearance_m_[i];
+      if (d < p.hard_clearance_m || risk > p.max_risk) continue;
+      double mult = 1.0 + p.risk_weight * risk;
+      if (d < p.soft_clearance_m)
+        mult += p.clearance_weight * (p.soft_clearance_m - d) / (p.soft_clearance_m - p.hard_clearance_m);
+      if (state[i] == CellState::kUnknown) mult *= p.unknown_cost;
+      cost_[i] = static_cast<float>(mult);
+    }
+}
+
+float CostGrid::RiskAt(sim::Vec2 p) const {
+  const int x = grid_.CellX(p.x), y = grid_.CellY(p.y);
+  return grid_.Contains(x, y) ? risk_[grid_.Index(x, y)] : 0.0f;
+}
+
+float CostGrid::ClearanceAt(sim::Vec2 p) const {
+  const int x = grid_.CellX(p.x), y = grid_.CellY(p.y);
+  return grid_.Contains(x, y) ? clearance_m_[grid_.Index(x, y)] : 0.0f;
+}
+
+std::optional<AstarResult> Astar(const CostGrid& costs, sim::Vec2 start, sim::Vec2 goal) {
+  const sim::GridSpec& g = costs.grid();
+  const int sx = g.CellX(start.x), sy = g.CellY(start.y), gx = g.CellX(goal.x), gy = g.CellY(goal.y);
+  if (!g.Contains(sx, sy) || costs.Blocked(gx, gy)) return std::nullopt;
+  const double res = g.resolution_m;
+  const std::size_t n = g.size();
+  std::vector<double> best(n, std::numeric_limits<double>::infinity());
+  std::vector<std::int32_t> parent(n, -1);
+  std::vector<std::uint8_t> closed(n, 0);
+  auto h = [&](int x, int y) {
+    const double dx = std::abs(x - gx), dy = std::abs(y - gy);
+    return res * (std::max(dx, dy) + (std::numbers::sqrt2 - 1.0) * std::min(dx, dy));
+  };
+  struct Entry {
+    double f;
+    double g;
+    std::int32_t cell;
+    // Ties broken by cell index so that the search order never depends on the heap's layout.
+    bool operator>(const Entry& o) const { return f != o.f ? f > o.f : cell > o.cell; }
+  };
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  const auto start_cell = static_cast<std::int32_t>(g.Index(sx, sy));
+  const auto goal_cell = static_cast<std::int32_t>(g.Index(gx, gy));
+  best[start_cell] = 0.0f;
+  open.push({h(sx, sy), 0.0, start_cell});
+  AstarResult result;
+  constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  while (!open.empty()) {
+    const Entry e = open.top();
+    open.pop();
+    if (closed[e.cell]) continue;
+    closed[e.cell] = 1;
+    ++result.expansions;
+    if (e.cell == goal_cell) break;
+    const int x = e.cell % g.nx, y = e.cell / g.nx;
+    for (int k = 0; k < 8; ++k) {
+      const int nx = x + kDx[k], ny = y + kDy[k];
+      if (costs.Blocked(nx, ny)) continue;
+      const bool diagonal = k >= 4;
+      if (diagonal && (costs.Blocked(x + kDx[k], y) || costs.Blocked(x, y + kDy[k]))) continue;
+      const auto cell = static_cast<std::int32_t>(g.Index(nx, ny));
+      if (closed[cell]) continue;
+      const double step = res * (diagonal ? std::numbers::sqrt2 : 1.0);
+      const double ng = e.g + step * 0.5 * (costs.Cost(nx, ny) + (costs.Blocked(x, y) ? costs.Cost(nx, ny) : costs.Cost(x, y)));
+      if (ng < best[cell]) {
+        best[cell] = ng;
+        parent[cell] = e.cell;
+        open.push({ng + h(nx, ny), ng, cell});
+      }
+    }
+  }
+  if (!closed[goal_cell]) return std::nullopt;
+  result.cost = best[goal_cell];
+  std::vector<sim::Vec2> reversed{goal};
+  for (std::int32_t c = parent[goal_cell]; c >= 0 && c != start_cell; c = parent[c])
+    reversed.push_back(g.Center(c % g.nx, c / g.nx));
+  reversed.push_back(start);
+  result.path.assign(reversed.rbegin(), reversed.rend());
+  return result;
+}
+
+}  // namespace mldm::planner

@@ -1,0 +1,61 @@
+// Obstacle- and risk-aware A* on a cost grid cut from the robot's map around a region: the
+// x_A* of the paper (Section III-B). Cells too close to occupied ones (the footprint's
+// half width plus a margin) or too risky are blocked; others cost their length times
+// 1 + risk_weight * CVaR risk + a clearance penalty.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "planner/robot_map.h"
+#include "sim/params.h"
+#include "sim/terrain_belief.h"
+
+namespace mldm::planner {
+
+struct CostParams {
+  double hard_clearance_m = 0.45;   // centre closer than this to an occupied cell: blocked
+  double soft_clearance_m = 1.0;    // closer than this: penalized
+  double clearance_weight = 1.5;    // penalty at the hard limit, falling linearly to 0 at the soft one
+  double risk_weight = 4.0;         // cost multiplier per unit of CVaR risk
+  double max_risk = 0.7;            // riskier cells are blocked
+  double unobserved_risk = 0.2;     // risk assumed where the terrain sensor has not looked
+  bool unknown_passable = false;    // may paths cross unknown cells?
+  double unknown_cost = 3.0;        // their multiplier if so
+};
+
+// A window of the robot map with a traversal cost per cell (infinite: blocked).
+class CostGrid {
+ public:
+  CostGrid() = default;
+  // Cells of `map` within [lo, hi] (clipped to the map).
+  CostGrid(const RobotMap& map, const sim::TerrainBelief& terrain, const sim::TerrainSensorParams& sensor,
+           const CostParams& params, sim::Vec2 lo, sim::Vec2 hi);
+
+  const sim::GridSpec& grid() const { return grid_; }  // the window, same resolution as the map
+  float Cost(int ix, int iy) const { return cost_[grid_.Index(ix, iy)]; }
+  bool Blocked(int ix, int iy) const { return !grid_.Contains(ix, iy) || !std::isfinite(Cost(ix, iy)); }
+  bool BlockedAt(sim::Vec2 p) const { return Blocked(grid_.CellX(p.x), grid_.CellY(p.y)); }
+  float Risk(int ix, int iy) const { return risk_[grid_.Index(ix, iy)]; }
+  float RiskAt(sim::Vec2 p) const;
+  float ClearanceAt(sim::Vec2 p) const;  // metres to the nearest occupied cell centre
+
+ private:
+  sim::GridSpec grid_;
+  std::vector<float> cost_;
+  std::vector<float> risk_;
+  std::vector<float> clearance_m_;
+};
+
+struct AstarResult {
+  std::vector<sim::Vec2> path;  // from start to goal, cell centres between the exact endpoints
+  double cost = 0.0;
+  int expansions = 0;
+};
+
+// 8-connected A* with the octile heuristic (admissible: every multiplier is at least 1), no
+// corner cutting past blocked cells. A blocked start is allowed (the robot may stand inside
+// an inflated margin); a blocked goal is not. Returns nothing when no path exists.
+std::optional<AstarResult> Astar(const CostGrid& costs, sim::Vec2 start, sim::Vec2 goal);
+
+}  // namespace mldm::planner

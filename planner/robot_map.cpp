@@ -1,0 +1,95 @@
+#include "planner/robot_map.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim/world.h"
+
+namespace mldm::planner {
+
+RobotMap::RobotMap(sim::Vec2 lo, sim::Vec2 hi, const MapParams& params)
+    : grid_(sim::GridSpec::Covering(lo, hi, params.resolution_m)),
+      params_(params),
+      logodds_(grid_.nx, grid_.ny, 0),
+      seen_(grid_.nx, grid_.ny, 0) {}
+
+CellState RobotMap::State(int ix, int iy) const {
+  if (!grid_.Contains(ix, iy)) return CellState::kUnknown;
+  const int l = logodds_.Get(ix, iy);
+  if (l > params_.occupied_logodds) return CellState::kOccupied;
+  if (l < params_.free_logodds) return CellState::kFree;
+  return CellState::kUnknown;
+}
+
+CellState RobotMap::StateAt(sim::Vec2 p) const { return State(grid_.CellX(p.x), grid_.CellY(p.y)); }
+
+void RobotMap::Set(int ix, int iy, CellState state) {
+  const int target = state == CellState::kOccupied ? params_.clamp_logodds
+                     : state == CellState::kFree   ? -params_.clamp_logodds
+                                                   : 0;
+  Add(ix, iy, target - logodds_.Get(ix, iy));
+}
+
+void RobotMap::Add(int ix, int iy, int delta) {
+  std::int8_t& cell = logodds_.Mutable(ix, iy);
+  const bool was_known = cell > params_.occupied_logodds || cell < params_.free_logodds;
+  cell = static_cast<std::int8_t>(std::clamp(cell + delta, -params_.clamp_logodds, params_.clamp_logodds));
+  const bool known = cell > params_.occupied_logodds || cell < params_.free_logodds;
+  if (known != was_known) known_count_ += known ? 1 : static_cast<std::size_t>(-1);
+}
+
+// A cell counts as seen (covered, as the robot believes) when its centre is within the
+// coverage radius of a pose that a beam reached it from.
+void RobotMap::MarkSeen(int ix, int iy, const sim::Pose2& pose, double radius2) {
+  if (seen_.Get(ix, iy)) return;
+  const sim::Vec2 d = grid_.Center(ix, iy) - pose.position();
+  if (sim::Dot(d, d) > radius2) return;
+  seen_.Mutable(ix, iy) = 1;
+  ++seen_count_;
+}
+
+void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan, double lidar_range_m) {
+  const int n = static_cast<int>(scan.size());
+  const double res = grid_.resolution_m;
+  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+  const double cover2 = params_.coverage_radius_m * params_.coverage_radius_m;
+  for (int i = 0; i < n; ++i) {
+    const double a = sim::World::BeamAngle(i, n);
+    const sim::Vec2 dir = sim::Rotate({std::cos(a), std::sin(a)}, c, s);
+    const double range = scan[static_cast<std::size_t>(i)];
+    const bool hit = range < lidar_range_m - 1e-3;
+    const double trace = std::min(range, params_.max_trace_m);
+    // Walk the cells the beam crosses (Amanatides-Woo) up to the return.
+    int ix = grid_.CellX(pose.x), iy = grid_.CellY(pose.y);
+    const int step_x = dir.x > 0 ? 1 : -1, step_y = dir.y > 0 ? 1 : -1;
+    double t_max_x = dir.x != 0 ? ((grid_.origin.x + (ix + (dir.x > 0)) * res) - pose.x) / dir.x : INFINITY;
+    double t_max_y = dir.y != 0 ? ((grid_.origin.y + (iy + (dir.y > 0)) * res) - pose.y) / dir.y : INFINITY;
+    const double t_dx = dir.x != 0 ? res / std::fabs(dir.x) : INFINITY, t_dy = dir.y != 0 ? res / std::fabs(dir.y) : INFINITY;
+    double t = 0.0;
+    while (grid_.Contains(ix, iy)) {
+      const double t_next = std::min(t_max_x, t_max_y);
+      if (t_next >= trace) break;  // the return (or the trace limit) lies in this cell
+      Add(ix, iy, params_.miss_logodds);
+      if (t <= params_.coverage_radius_m) MarkSeen(ix, iy, pose, cover2);
+      t = t_next;
+      if (t_max_x < t_max_y) {
+        ix += step_x;
+        t_max_x += t_dx;
+      } else {
+        iy += step_y;
+        t_max_y += t_dy;
+      }
+    }
+    if (!grid_.Contains(ix, iy)) continue;
+    int hx = -1, hy = -1;
+    if (hit) {  // walls are mapped at any range; free space only up to the trace limit
+      hx = grid_.CellX(pose.x + dir.x * range);
+      hy = grid_.CellY(pose.y + dir.y * range);
+      if (grid_.Contains(hx, hy)) Add(hx, hy, params_.hit_logodds);
+    }
+    if ((ix != hx || iy != hy) && range > trace) Add(ix, iy, params_.miss_logodds);
+    if (t <= params_.coverage_radius_m) MarkSeen(ix, iy, pose, cover2);
+  }
+}
+
+}  // namespace mldm::planner

@@ -1,0 +1,60 @@
+// The robot's own map, built only from what it senses, in its estimated frame: occupancy by
+// log-odds from LiDAR ray tracing, and the area it believes it has covered. Localization
+// error therefore shows up in the map, as it would on a real robot.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "sim/grid.h"
+
+namespace mldm::planner {
+
+enum class CellState : std::uint8_t { kUnknown, kFree, kOccupied };
+
+struct MapParams {
+  double resolution_m = 0.5;
+  double max_trace_m = 12.0;     // free space is traced along each beam up to this range
+  int hit_logodds = 9;           // tenths of a nat added for a return in the cell
+  int miss_logodds = -4;         // added for a beam passing through
+  int clamp_logodds = 40;        // saturation, so the map can still change its mind
+  int occupied_logodds = 6;      // above this a cell is occupied
+  int free_logodds = -3;         // below this a cell is free
+  double coverage_radius_m = 4.0;  // what the robot believes it covers (the paper's metric)
+};
+
+class RobotMap {
+ public:
+  RobotMap() = default;
+  // A map over the box [lo, hi] (the world's bounds plus a margin).
+  RobotMap(sim::Vec2 lo, sim::Vec2 hi, const MapParams& params);
+
+  // Integrates one scan taken at `pose` (the estimate): beam i at pose.theta + BeamAngle(i, n).
+  void Integrate(const sim::Pose2& pose, const std::vector<float>& scan, double lidar_range_m);
+
+  // Sets a cell's state outright (hand-built maps in tests and examples).
+  void Set(int ix, int iy, CellState state);
+
+  const sim::GridSpec& grid() const { return grid_; }
+  const MapParams& params() const { return params_; }
+  CellState State(int ix, int iy) const;
+  CellState StateAt(sim::Vec2 p) const;
+  int LogOdds(int ix, int iy) const { return logodds_.Get(ix, iy); }
+  bool Seen(int ix, int iy) const { return seen_.Get(ix, iy) != 0; }
+  std::size_t seen_cells() const { return seen_count_; }
+  // Cells known (free or occupied): a measure of explored area.
+  std::size_t known_cells() const { return known_count_; }
+
+ private:
+  void Add(int ix, int iy, int delta);
+  void MarkSeen(int ix, int iy, const sim::Pose2& pose, double radius2);
+
+  sim::GridSpec grid_;
+  MapParams params_;
+  sim::TiledGrid<std::int8_t> logodds_;
+  sim::TiledGrid<std::uint8_t> seen_;
+  std::size_t seen_count_ = 0;
+  std::size_t known_count_ = 0;
+};
+
+}  // namespace mldm::planner
