@@ -11,6 +11,7 @@ add_executable(mldm_tests
   planner/astar_test.cpp
   planner/controller_test.cpp
   planner/frontier_test.cpp
+  planner/kinodynamic_test.cpp
   planner/robot_map_test.cpp
 )
 target_link_libraries(mldm_tests PRIVATE mldm::planner GTest::gtest_main GTest::gmock)

@@ -1,0 +1,99 @@
+#include "planner/kinodynamic.h"
+
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "sim/rng.h"
+
+namespace mldm::planner {
+namespace {
+
+const sim::RobotParams kRobot;
+
+void ExpectWithinLimits(const KinoResult& r, double v0, double w0, const KinoParams& p) {
+  double pv = v0, pw = w0;
+  for (const auto& c : r.controls) {
+    EXPECT_LE(std::fabs(c.v_mps), kRobot.max_speed_mps + 1e-9);
+    EXPECT_LE(std::fabs(c.omega_rps), kRobot.max_turn_rate_rps + 1e-9);
+    EXPECT_LE(std::fabs(c.v_mps - pv), kRobot.max_accel_mps2 * p.dt_s + 1e-9);
+    EXPECT_LE(std::fabs(c.omega_rps - pw), kRobot.max_turn_accel_rps2 * p.dt_s + 1e-9);
+    pv = c.v_mps;
+    pw = c.omega_rps;
+  }
+}
+
+TEST(Kinodynamic, GradientMatchesFiniteDifferences) {
+  KinoParams p;
+  const std::vector<sim::Vec2> path{{0, 0}, {2, 0}, {3, 2}, {3, 5}};
+  sim::Rng rng(5);
+  std::vector<double> u(2 * p.steps);
+  for (int k = 0; k < p.steps; ++k) {
+    u[k] = rng.Uniform(-0.5, 1.0);
+    u[p.steps + k] = rng.Uniform(-1.0, 1.0);
+  }
+  std::vector<double> grad;
+  KinoObjective(p, kRobot, {0, 0, 0.3}, 0.2, 0.1, path, nullptr, u, &grad);
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    auto up = u, dn = u;
+    const double h = 1e-6;
+    up[i] += h;
+    dn[i] -= h;
+    const double fd = (KinoObjective(p, kRobot, {0, 0, 0.3}, 0.2, 0.1, path, nullptr, up, nullptr) -
+                       KinoObjective(p, kRobot, {0, 0, 0.3}, 0.2, 0.1, path, nullptr, dn, nullptr)) / (2 * h);
+    EXPECT_NEAR(grad[i], fd, 1e-5 * std::max(1.0, std::fabs(fd))) << "variable " << i;
+  }
+}
+
+TEST(Kinodynamic, FollowsAStraightPathClosely) {
+  KinoParams p;
+  const KinoResult r = PlanKinodynamic(p, kRobot, {0, 0, 0}, p.ref_speed_mps, 0.0, {{0, 0}, {10, 0}});
+  ExpectWithinLimits(r, p.ref_speed_mps, 0.0, p);
+  EXPECT_LT(r.discrepancy_m, 0.05);
+  EXPECT_NEAR(r.states.back().x, p.ref_speed_mps * p.steps * p.dt_s, 0.05);
+  EXPECT_NEAR(r.states.back().y, 0.0, 1e-6);
+}
+
+TEST(Kinodynamic, ADemandingPathHasALargerDiscrepancy) {
+  KinoParams p;
+  // From rest, facing +x: a path straight ahead versus one that leaves backwards.
+  const KinoResult easy = PlanKinodynamic(p, kRobot, {0, 0, 0}, 0.0, 0.0, {{0, 0}, {10, 0}});
+  const KinoResult hard = PlanKinodynamic(p, kRobot, {0, 0, 0}, 0.0, 0.0, {{0, 0}, {-1, 0}, {-1, 10}});
+  ExpectWithinLimits(easy, 0.0, 0.0, p);
+  ExpectWithinLimits(hard, 0.0, 0.0, p);
+  EXPECT_LT(easy.discrepancy_m, 0.2);  // 2 cm per point on average
+  EXPECT_GT(hard.discrepancy_m, 10.0 * easy.discrepancy_m);
+  for (const auto& c : hard.controls) EXPECT_GE(c.v_mps, 0.0);  // forward only: it turns instead
+  EXPECT_GT(easy.states.back().x, 1.0);
+}
+
+TEST(Kinodynamic, LimitsHoldEvenFromAnExtremeStart) {
+  for (const char* algorithm : {"slsqp", "ccsaq", "lbfgs"}) {
+    KinoParams p;
+    p.algorithm = algorithm;
+    // Full speed, turning right hard, while the path leaves to the left.
+    const KinoResult r = PlanKinodynamic(p, kRobot, {0, 0, 0}, kRobot.max_speed_mps, -kRobot.max_turn_rate_rps,
+                                         {{0, 0}, {0, 5}});
+    EXPECT_EQ(r.controls.size(), static_cast<std::size_t>(p.steps)) << algorithm;
+    EXPECT_EQ(r.states.size(), static_cast<std::size_t>(p.steps + 1)) << algorithm;
+    ExpectWithinLimits(r, kRobot.max_speed_mps, -kRobot.max_turn_rate_rps, p);
+    EXPECT_GT(r.states.back().theta, 0.5) << algorithm;  // it has turned round toward the path
+  }
+}
+
+TEST(Kinodynamic, WarmStartReachesTheSameOptimum) {
+  KinoParams p;
+  const std::vector<sim::Vec2> path{{0, 0}, {4, 0}, {4, 4}};
+  const KinoResult cold = PlanKinodynamic(p, kRobot, {0, 0, 0}, 0.5, 0.0, path);
+  const sim::Pose2 next = cold.states[1];
+  const KinoResult warm = PlanKinodynamic(p, kRobot, next, cold.controls[0].v_mps, cold.controls[0].omega_rps,
+                                          {next.position(), {4, 0}, {4, 4}}, nullptr, &cold);
+  ExpectWithinLimits(warm, cold.controls[0].v_mps, cold.controls[0].omega_rps, p);
+  const KinoResult fresh = PlanKinodynamic(p, kRobot, next, cold.controls[0].v_mps, cold.controls[0].omega_rps,
+                                           {next.position(), {4, 0}, {4, 4}});
+  EXPECT_NEAR(warm.cost, fresh.cost, 0.02 * fresh.cost + 1e-6);  // the same optimum either way
+}
+
+}  // namespace
+}  // namespace mldm::planner
