@@ -4,6 +4,7 @@ add_library(mldm_planner
   episode_runner.cpp
   frontier.cpp
   kinodynamic.cpp
+  local_policy.cpp
   robot_map.cpp
 )
 add_library(mldm::planner ALIAS mldm_planner)

@@ -30,6 +30,12 @@ void RobotMap::Set(int ix, int iy, CellState state) {
   Add(ix, iy, target - logodds_.Get(ix, iy));
 }
 
+void RobotMap::SetSeen(int ix, int iy) {
+  if (seen_.Get(ix, iy)) return;
+  seen_.Mutable(ix, iy) = 1;
+  ++seen_count_;
+}
+
 void RobotMap::Add(int ix, int iy, int delta) {
   std::int8_t& cell = logodds_.Mutable(ix, iy);
   const bool was_known = cell > params_.occupied_logodds || cell < params_.free_logodds;

@@ -34,6 +34,7 @@ class RobotMap {
 
   // Sets a cell's state outright (hand-built maps in tests and examples).
   void Set(int ix, int iy, CellState state);
+  void SetSeen(int ix, int iy);
 
   const sim::GridSpec& grid() const { return grid_; }
   const MapParams& params() const { return params_; }

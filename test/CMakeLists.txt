@@ -12,6 +12,7 @@ add_executable(mldm_tests
   planner/controller_test.cpp
   planner/frontier_test.cpp
   planner/kinodynamic_test.cpp
+  planner/local_policy_test.cpp
   planner/robot_map_test.cpp
 )
 target_link_libraries(mldm_tests PRIVATE mldm::planner GTest::gtest_main GTest::gmock)

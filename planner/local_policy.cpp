@@ -1,0 +1,127 @@
+#include "planner/local_policy.h"
+
+#include <algorithm>
+#include <bitset>
+#include <cmath>
+
+namespace mldm::planner {
+
+LocalIrm::LocalIrm(const RobotMap& map, const CostGrid& costs, sim::Vec2 center, const LocalIrmParams& p) {
+  const double half = p.size_m / 2;
+  grid_.resolution_m = p.cell_m;
+  grid_.origin = {std::floor((center.x - half) / p.cell_m) * p.cell_m, std::floor((center.y - half) / p.cell_m) * p.cell_m};
+  grid_.nx = grid_.ny = static_cast<int>(std::ceil(p.size_m / p.cell_m));
+  cells_.assign(grid_.size(), {});
+  const sim::GridSpec& mg = map.grid();
+  const int per = std::max(1, static_cast<int>(std::lround(p.cell_m / mg.resolution_m)));
+  for (int y = 0; y < grid_.ny; ++y)
+    for (int x = 0; x < grid_.nx; ++x) {
+      LocalCell& cell = cells_[grid_.Index(x, y)];
+      const sim::Vec2 c = grid_.Center(x, y);
+      cell.traversable = !costs.BlockedAt(c);
+      const int mx0 = mg.CellX(grid_.origin.x + x * p.cell_m + 1e-9), my0 = mg.CellY(grid_.origin.y + y * p.cell_m + 1e-9);
+      int uncovered = 0;
+      float risk = 0.0f;
+      for (int dy = 0; dy < per; ++dy)
+        for (int dx = 0; dx < per; ++dx) {
+          const int mx = mx0 + dx, my = my0 + dy;
+          if (!mg.Contains(mx, my)) continue;
+          if (map.State(mx, my) != CellState::kOccupied && !map.Seen(mx, my)) ++uncovered;
+          risk = std::max(risk, costs.RiskAt(mg.Center(mx, my)));
+        }
+      cell.uncovered_m2 = static_cast<float>(uncovered * mg.CellArea());
+      cell.risk = risk;
+    }
+}
+
+double LocalIrm::TotalUncoveredM2() const {
+  double s = 0.0;
+  for (const auto& c : cells_) s += c.uncovered_m2;
+  return s;
+}
+
+namespace {
+
+constexpr int kMaxCells = 32 * 32;  // local IRMs up to 32 x 32 cells
+using CellSet = std::bitset<kMaxCells>;
+
+struct Beam {
+  std::vector<int> cells;  // path, as local-grid indices
+  CellSet collected;       // cells whose uncovered area this path has already counted
+  CellSet visited;
+  double value = 0.0;      // discounted reward so far
+  double risk = 0.0;
+};
+
+}  // namespace
+
+LocalPolicy SolveLocalPolicy(const LocalIrm& irm, sim::Vec2 robot, const LocalPolicyParams& p) {
+  const sim::GridSpec& g = irm.grid();
+  LocalPolicy out;
+  const int sx = g.CellX(robot.x), sy = g.CellY(robot.y);
+  if (!g.Contains(sx, sy) || static_cast<int>(g.size()) > kMaxCells) return out;
+  const int r = static_cast<int>(std::ceil(p.view_radius_m / g.resolution_m));
+  std::vector<std::pair<int, int>> disc;
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx)
+      if ((dx * dx + dy * dy) * g.resolution_m * g.resolution_m <= p.view_radius_m * p.view_radius_m) disc.emplace_back(dx, dy);
+
+  auto gain = [&](const Beam& b, int x, int y, CellSet* mark) {
+    double sum = 0.0;
+    for (const auto& [dx, dy] : disc) {
+      const int cx = x + dx, cy = y + dy;
+      if (!g.Contains(cx, cy)) continue;
+      const auto i = static_cast<int>(g.Index(cx, cy));
+      if (b.collected[i]) continue;
+      sum += irm.At(cx, cy).uncovered_m2;
+      if (mark) mark->set(i);
+    }
+    return sum;
+  };
+
+  Beam start;
+  start.cells.push_back(static_cast<int>(g.Index(sx, sy)));
+  start.visited.set(start.cells[0]);
+  // What the robot sees from where it stands is not the policy's doing: count it as collected.
+  gain(start, sx, sy, &start.collected);
+  std::vector<Beam> beams{start};
+  constexpr int kDx[8] = {1, 0, -1, 0, 1, -1, -1, 1}, kDy[8] = {0, 1, 0, -1, 1, 1, -1, -1};
+  double discount = 1.0;
+  for (int t = 1; t <= p.horizon; ++t) {
+    discount *= p.discount;
+    std::vector<Beam> next;
+    for (const Beam& b : beams) {
+      const int cur = b.cells.back();
+      const int x = cur % g.nx, y = cur / g.nx;
+      bool extended = false;
+      for (int k = 0; k < 8; ++k) {
+        const int nx = x + kDx[k], ny = y + kDy[k];
+        if (!g.Contains(nx, ny) || !irm.At(nx, ny).traversable) continue;
+        if (k >= 4 && (!irm.At(nx, y).traversable || !irm.At(x, ny).traversable)) continue;
+        const auto ni = static_cast<int>(g.Index(nx, ny));
+        if (b.visited[ni]) continue;
+        Beam c = b;
+        c.cells.push_back(ni);
+        c.visited.set(ni);
+        c.value += discount * gain(c, nx, ny, &c.collected);
+        const double len = g.resolution_m * (k >= 4 ? std::sqrt(2.0) : 1.0);
+        c.risk += 0.5 * (irm.At(x, y).risk + irm.At(nx, ny).risk) * len;
+        next.push_back(std::move(c));
+        extended = true;
+      }
+      if (!extended) next.push_back(b);  // a dead end: the path stops here
+    }
+    // Keep the best; stable sort keeps the fixed action order among equal values.
+    std::stable_sort(next.begin(), next.end(), [](const Beam& a, const Beam& b) { return a.value > b.value; });
+    if (static_cast<int>(next.size()) > p.beam_width) next.resize(static_cast<std::size_t>(p.beam_width));
+    beams = std::move(next);
+  }
+  const Beam& best = beams.front();
+  out.utility = best.value;
+  out.risk = best.risk;
+  out.found = best.value >= p.min_reward_m2 && best.cells.size() > 1;
+  for (int c : best.cells) out.path.push_back(g.Center(c % g.nx, c / g.nx));
+  return out;
+}
+
+}  // namespace mldm::planner
