@@ -3,6 +3,7 @@ add_library(mldm_planner
   controller.cpp
   episode_runner.cpp
   frontier.cpp
+  global_irm.cpp
   kinodynamic.cpp
   local_policy.cpp
   robot_map.cpp

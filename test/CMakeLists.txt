@@ -11,6 +11,7 @@ add_executable(mldm_tests
   planner/astar_test.cpp
   planner/controller_test.cpp
   planner/frontier_test.cpp
+  planner/global_irm_test.cpp
   planner/kinodynamic_test.cpp
   planner/local_policy_test.cpp
   planner/robot_map_test.cpp

@@ -1,0 +1,220 @@
+#include "planner/global_irm.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+
+namespace mldm::planner {
+
+bool LineFree(const RobotMap& map, sim::Vec2 a, sim::Vec2 b, double clearance_m) {
+  const sim::Vec2 ab = b - a;
+  const double len = sim::Norm(ab);
+  const int samples = std::max(1, static_cast<int>(std::ceil(len / 0.25)));
+  const sim::Vec2 normal = len > 0 ? sim::Vec2{-ab.y / len, ab.x / len} * clearance_m : sim::Vec2{};
+  for (int i = 0; i <= samples; ++i) {
+    const double t = static_cast<double>(i) / samples;
+    const sim::Vec2 p = a + ab * t;
+    const CellState s = map.StateAt(p);
+    if (s == CellState::kOccupied) return false;
+    // The far end may be a frontier, which borders unknown space by definition.
+    if (s == CellState::kUnknown && (1.0 - t) * len > 0.75) return false;
+    if (map.StateAt(p + normal) == CellState::kOccupied || map.StateAt(p - normal) == CellState::kOccupied) return false;
+  }
+  return true;
+}
+
+double LineRisk(const sim::TerrainBelief& terrain, const sim::TerrainSensorParams& sensor, sim::Vec2 a, sim::Vec2 b,
+                double unobserved) {
+  const sim::Vec2 ab = b - a;
+  const double len = sim::Norm(ab);
+  const int samples = std::max(1, static_cast<int>(std::ceil(len / 0.5)));
+  const sim::GridSpec& g = terrain.grid();
+  double sum = 0.0;
+  for (int i = 0; i < samples; ++i) {
+    const sim::Vec2 p = a + ab * ((i + 0.5) / samples);
+    const int x = g.CellX(p.x), y = g.CellY(p.y);
+    const double r = g.Contains(x, y) && terrain.Observed(x, y) ? terrain.PerceivedRisk(x, y, sensor) : unobserved;
+    sum += r * (len / samples);
+  }
+  return sum;
+}
+
+std::size_t GlobalIrm::alive_frontiers() const {
+  return static_cast<std::size_t>(
+      std::count_if(nodes_.begin(), nodes_.end(), [](const GraphNode& n) { return n.alive && n.kind == NodeKind::kFrontier; }));
+}
+
+std::vector<GraphUpdate> GlobalIrm::ComputeUpdates(const RobotMap& map, const sim::TerrainBelief& terrain,
+                                                   const sim::TerrainSensorParams& sensor, sim::Vec2 robot,
+                                                   const std::vector<Frontier>& frontiers,
+                                                   const GlobalIrmParams& p) const {
+  std::vector<GraphUpdate> out;
+  int next_id = static_cast<int>(nodes_.size());
+  auto edge_to = [&](int a_id, sim::Vec2 a, int b_id, sim::Vec2 b) {
+    GraphEdge e{a_id, b_id, sim::Norm(b - a), LineRisk(terrain, sensor, a, b, 0.2)};
+    out.push_back({GraphUpdate::Kind::kAddEdge, {}, e});
+  };
+  auto has_edge = [&](int a, int b) {
+    if (a >= static_cast<int>(adjacency_.size())) return false;
+    for (int ei : adjacency_[a])
+      if ((edges_[ei].a == a && edges_[ei].b == b) || (edges_[ei].a == b && edges_[ei].b == a)) return true;
+    return false;
+  };
+
+  // Breadcrumbs: one wherever the robot is farther than the spacing from all of them.
+  bool near = false;
+  for (const auto& n : nodes_)
+    near = near || (n.alive && n.kind == NodeKind::kBreadcrumb && sim::Norm(n.p - robot) < p.breadcrumb_spacing_m);
+  std::vector<std::pair<int, sim::Vec2>> crumbs;  // alive breadcrumbs, existing and new
+  for (const auto& n : nodes_)
+    if (n.alive && n.kind == NodeKind::kBreadcrumb) crumbs.emplace_back(n.id, n.p);
+  if (!near) {
+    GraphNode n{next_id++, NodeKind::kBreadcrumb, robot, 0.0, true};
+    out.push_back({GraphUpdate::Kind::kAddNode, n, {}});
+    for (const auto& [id, q] : crumbs)
+      if (sim::Norm(q - robot) <= p.breadcrumb_link_m && LineFree(map, robot, q, p.line_clearance_m)) edge_to(n.id, robot, id, q);
+    crumbs.emplace_back(n.id, robot);
+  }
+
+  // Edges near the robot whose line the map now blocks (a fence come into view, say).
+  for (const auto& e : edges_) {
+    const GraphNode& a = nodes_[e.a];
+    const GraphNode& b = nodes_[e.b];
+    if (!a.alive || !b.alive) continue;
+    if (sim::Norm(a.p - robot) > p.frontier_link_m && sim::Norm(b.p - robot) > p.frontier_link_m) continue;
+    if (!LineFree(map, a.p, b.p, p.line_clearance_m)) out.push_back({GraphUpdate::Kind::kRemoveEdge, {}, e});
+  }
+
+  // Frontiers: match to known frontier nodes, add the new, remove the vanished.
+  std::vector<std::uint8_t> matched(nodes_.size(), 0);
+  for (const Frontier& f : frontiers) {
+    if (f.unknown_m2 < p.min_gain_m2) continue;
+    int best = -1;
+    double best_d = p.frontier_match_m;
+    for (const auto& n : nodes_) {
+      if (!n.alive || n.kind != NodeKind::kFrontier || matched[n.id]) continue;
+      const double d = sim::Norm(n.p - f.goal);
+      if (d < best_d) {
+        best_d = d;
+        best = n.id;
+      }
+    }
+    int id = best;
+    sim::Vec2 pos = f.goal;
+    if (best >= 0) {
+      matched[best] = 1;
+      pos = nodes_[best].p;
+      if (nodes_[best].gain_m2 != f.unknown_m2) {
+        GraphNode n = nodes_[best];
+        n.gain_m2 = f.unknown_m2;
+        out.push_back({GraphUpdate::Kind::kUpdateGain, n, {}});
+      }
+      if (best < static_cast<int>(adjacency_.size()) && !adjacency_[best].empty()) continue;
+    } else {
+      GraphNode n{next_id++, NodeKind::kFrontier, f.goal, f.unknown_m2, true};
+      out.push_back({GraphUpdate::Kind::kAddNode, n, {}});
+      id = n.id;
+    }
+    for (const auto& [cid, q] : crumbs)
+      if (sim::Norm(q - pos) <= p.frontier_link_m && !has_edge(id, cid) && LineFree(map, q, pos, p.line_clearance_m))
+        edge_to(cid, q, id, pos);
+  }
+  for (const auto& n : nodes_)
+    if (n.alive && n.kind == NodeKind::kFrontier && !matched[n.id]) out.push_back({GraphUpdate::Kind::kRemoveNode, n, {}});
+  return out;
+}
+
+void GlobalIrm::Apply(const std::vector<GraphUpdate>& updates) {
+  auto valid = [&](int id) { return id >= 0 && id < static_cast<int>(nodes_.size()) && nodes_[id].alive; };
+  for (const GraphUpdate& u : updates) {
+    switch (u.kind) {
+      case GraphUpdate::Kind::kAddNode: {
+        const int id = u.node.id;
+        if (id < 0 || id < static_cast<int>(nodes_.size())) break;  // stale or duplicate: ignored
+        while (static_cast<int>(nodes_.size()) < id) {                // ids skipped by a dropped update
+          nodes_.push_back({static_cast<int>(nodes_.size()), NodeKind::kBreadcrumb, {}, 0.0, false});
+          adjacency_.emplace_back();
+        }
+        nodes_.push_back(u.node);
+        adjacency_.emplace_back();
+        break;
+      }
+      case GraphUpdate::Kind::kRemoveNode:
+        if (valid(u.node.id)) {
+          nodes_[u.node.id].alive = false;
+          adjacency_[u.node.id].clear();
+        }
+        break;
+      case GraphUpdate::Kind::kUpdateGain:
+        if (valid(u.node.id)) nodes_[u.node.id].gain_m2 = u.node.gain_m2;
+        break;
+      case GraphUpdate::Kind::kAddEdge:
+        if (valid(u.edge.a) && valid(u.edge.b) && u.edge.a != u.edge.b) {
+          edges_.push_back(u.edge);
+          adjacency_[u.edge.a].push_back(static_cast<int>(edges_.size()) - 1);
+          adjacency_[u.edge.b].push_back(static_cast<int>(edges_.size()) - 1);
+        }
+        break;
+      case GraphUpdate::Kind::kRemoveEdge:
+        for (int end : {u.edge.a, u.edge.b}) {
+          if (!valid(end)) continue;
+          auto& adj = adjacency_[end];
+          adj.erase(std::remove_if(adj.begin(), adj.end(),
+                                   [&](int ei) {
+                                     const GraphEdge& e = edges_[ei];
+                                     return (e.a == u.edge.a && e.b == u.edge.b) || (e.a == u.edge.b && e.b == u.edge.a);
+                                   }),
+                    adj.end());
+        }
+        break;
+    }
+  }
+}
+
+GlobalIrm::Paths GlobalIrm::ShortestPaths(const RobotMap& map, sim::Vec2 from, double risk_weight,
+                                          const GlobalIrmParams& p) const {
+  const std::size_t n = nodes_.size();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  Paths out{std::vector<double>(n, kInf), std::vector<double>(n, kInf), std::vector<double>(n, kInf), std::vector<int>(n, -1)};
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  for (const auto& node : nodes_) {
+    if (!node.alive) continue;
+    const double reach = node.kind == NodeKind::kBreadcrumb ? p.breadcrumb_link_m : p.frontier_link_m;
+    const double d = sim::Norm(node.p - from);
+    if (d > reach || !LineFree(map, from, node.p, p.line_clearance_m)) continue;
+    out.cost[node.id] = out.length[node.id] = d;
+    out.risk[node.id] = 0.0;
+    open.push({d, node.id});
+  }
+  while (!open.empty()) {
+    const auto [c, id] = open.top();
+    open.pop();
+    if (c > out.cost[id]) continue;
+    if (nodes_[id].kind == NodeKind::kFrontier) continue;  // frontiers are leaves
+    for (int ei : adjacency_[id]) {
+      const GraphEdge& e = edges_[ei];
+      const int other = e.a == id ? e.b : e.a;
+      if (!nodes_[other].alive) continue;
+      const double nc = c + e.length_m + risk_weight * e.risk;
+      if (nc < out.cost[other] || (nc == out.cost[other] && id < out.parent[other])) {
+        out.cost[other] = nc;
+        out.length[other] = out.length[id] + e.length_m;
+        out.risk[other] = out.risk[id] + e.risk;
+        out.parent[other] = id;
+        open.push({nc, other});
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<sim::Vec2> GlobalIrm::PathTo(const Paths& paths, sim::Vec2 from, int target) const {
+  std::vector<sim::Vec2> reversed;
+  for (int id = target; id >= 0; id = paths.parent[id]) reversed.push_back(nodes_[id].p);
+  reversed.push_back(from);
+  return {reversed.rbegin(), reversed.rend()};
+}
+
+}  // namespace mldm::planner
