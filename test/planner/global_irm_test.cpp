@@ -47,7 +47,9 @@ TEST(GlobalIrm, FrontiersAreMatchedUpdatedAndRemoved) {
   f.Visit({35, 10}, {Fixture::At({39.75, 10.5}, 12.0)});  // the same frontier, moved a little
   ASSERT_EQ(f.irm.alive_frontiers(), 1u);
   for (const auto& n : f.irm.nodes()) {
-    if (n.alive && n.kind == NodeKind::kFrontier) EXPECT_DOUBLE_EQ(n.gain_m2, 12.0);
+    if (n.alive && n.kind == NodeKind::kFrontier) {
+      EXPECT_DOUBLE_EQ(n.gain_m2, 12.0);
+    }
   }
   f.Visit({35, 10}, {});
   EXPECT_EQ(f.irm.alive_frontiers(), 0u);
