@@ -12,6 +12,8 @@
 
 #include "planner/controller.h"
 #include "planner/episode_runner.h"
+#include "planner/planner.h"
+#include "sim/config.h"
 #include "sim/episode_log.h"
 #include "sim/input.h"
 #include "sim/render.h"
@@ -42,24 +44,70 @@ struct ExploreArgs {
   std::uint64_t seed = 1;
   double minutes = 20.0;
   std::string log;
-  std::string controller = "wander";
+  std::string planner;  // empty: the configuration's planner.kind
   std::string waypoints;
+  std::string config;
+  std::vector<std::string> sets;
   bool json = false;
+};
+
+inline constexpr const char* kConfigFormat = "mldm-ast/config@1";
+
+// The whole configuration: simulator and planner parameters, from defaults, a file, then --set.
+struct Configuration {
+  sim::SimParams sim;
+  planner::PlannerConfig planner;
+  sim::ConfigRegistry registry;
+  Configuration() {
+    sim::RegisterSimParams(registry, sim);
+    planner::RegisterPlannerConfig(registry, planner);
+  }
+  Configuration(const Configuration&) = delete;
+  void Load(const std::string& file, const std::vector<std::string>& sets) {
+    if (!file.empty()) {
+      nlohmann::json doc = sim::ReadJsonFile(file);
+      const sim::JsonNode root(doc, file);
+      root.RequireObject();
+      if (!root.Has("format") || root.At("format").String() != kConfigFormat)
+        throw sim::InputError(file, "format", root.Has("format") ? root.At("format").ValueText() : "",
+                              std::string("expected \"") + kConfigFormat + "\"");
+      doc.erase("format");
+      registry.Load(doc, file);
+    }
+    for (const auto& s : sets) registry.Set(s);
+    sim.Validate();
+  }
 };
 
 int Explore(const ExploreArgs& a) {
   if (!(a.minutes > 0.0) || !std::isfinite(a.minutes) || a.minutes > 24 * 60)
     throw sim::InputError("--minutes", "", std::to_string(a.minutes), "must be in (0, 1440]");
-  const sim::World world(sim::LoadScenario(a.scenario), sim::SimParams{});
+  Configuration config;
+  if (!a.planner.empty() && a.planner != "wander" && a.planner != "waypoints") config.registry.Set("planner.kind=" + a.planner);
+  config.Load(a.config, a.sets);
+  const sim::World world(sim::LoadScenario(a.scenario), config.sim);
   std::unique_ptr<planner::Controller> controller;
-  if (a.controller == "wander") controller = std::make_unique<planner::WanderController>(a.seed, world.params().robot);
-  else controller = std::make_unique<planner::WaypointController>(ParseWaypoints(a.waypoints), world.params().robot);
+  planner::Planner* stack = nullptr;
+  if (a.planner == "wander") {
+    controller = std::make_unique<planner::WanderController>(a.seed, world.params().robot);
+  } else if (a.planner == "waypoints") {
+    controller = std::make_unique<planner::WaypointController>(ParseWaypoints(a.waypoints), world.params().robot);
+  } else {
+    auto p = std::make_unique<planner::Planner>(config.planner, world, a.seed);
+    stack = p.get();
+    controller = std::move(p);
+  }
 
   const auto t0 = std::chrono::steady_clock::now();
   planner::EpisodeRun run = planner::RunEpisode(world, *controller, a.seed, a.minutes * 60.0, !a.log.empty());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json summary = planner::EpisodeSummary(world, run.final_state);
-  summary["controller"] = controller->name();
+  summary["planner"] = controller->name();
+  if (stack) {
+    summary["switches"] = {{"local_to_global", stack->switches_local_to_global()},
+                           {"global_to_local", stack->switches_global_to_local()}};
+    summary["cycles"] = stack->cycles();
+  }
   summary["wall_seconds"] = wall;
   summary["real_time_factor"] = wall > 0 ? summary["sim_seconds"].get<double>() / wall : 0.0;
   if (!a.log.empty()) {
@@ -83,7 +131,8 @@ int Explore(const ExploreArgs& a) {
   return 0;
 }
 
-int Render(const std::string& scenario, const std::string& log_path, const std::string& out, const std::string& title) {
+int Render(const std::string& scenario, const std::string& log_path, const std::string& out, const std::string& title,
+           const std::string& region) {
   std::optional<sim::EpisodeLog> log;
   sim::ScenarioSpec spec;
   if (!log_path.empty()) {
@@ -97,6 +146,16 @@ int Render(const std::string& scenario, const std::string& log_path, const std::
   const sim::World world(std::move(spec), sim::SimParams{});
   sim::RenderOptions opts;
   opts.title = title;
+  if (!region.empty()) {
+    double v[4];
+    char c1, c2, c3, extra;
+    std::stringstream is(region);
+    if (!(is >> v[0] >> c1 >> v[1] >> c2 >> v[2] >> c3 >> v[3]) || c1 != ',' || c2 != ',' || c3 != ',' || (is >> extra) ||
+        !(v[2] > v[0] && v[3] > v[1]))
+      throw sim::InputError("--region", "", region, "expected x0,y0,x1,y1 with x1 > x0 and y1 > y0");
+    opts.region_lo = {v[0], v[1]};
+    opts.region_hi = {v[2], v[3]};
+  }
   sim::Render(world, log ? &*log : nullptr, out, opts);
   std::printf("wrote %s\n", out.c_str());
   return 0;
@@ -138,19 +197,21 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   explore->add_option("--minutes", ex.minutes, "Simulated minutes")->capture_default_str();
   explore->add_option("--log", ex.log, "Write the episode log (JSON Lines) here, for render");
-  explore->add_option("--controller", ex.controller, "Built-in driver")
-      ->check(CLI::IsMember({"wander", "waypoints"}))
-      ->capture_default_str();
-  explore->add_option("--waypoints", ex.waypoints, "For --controller waypoints: \"x,y;x,y;...\"");
+  explore->add_option("--planner", ex.planner, "mldm | hcp | nbv | hfe, or the simple drivers wander | waypoints (default: the configuration's planner.kind, mldm)")
+      ->check(CLI::IsMember({"mldm", "hcp", "nbv", "hfe", "wander", "waypoints"}));
+  explore->add_option("--waypoints", ex.waypoints, "For --planner waypoints: \"x,y;x,y;...\"");
+  explore->add_option("--config", ex.config, "Configuration file (mldm-ast/config@1, docs/CONFIG.md)");
+  explore->add_option("--set", ex.sets, "Override one parameter: key=value (repeatable)");
   explore->add_flag("--json", ex.json, "Print one JSON object");
 
-  std::string r_scenario, r_log, r_out, r_title;
+  std::string r_scenario, r_log, r_out, r_title, r_region;
   auto* render = app.add_subcommand("render", "Draw a scenario, or an episode from its log, to PNG or SVG");
   render->add_option("log", r_log, "An episode log (same as --log)");
   render->add_option("--log", r_log, "An episode log written by explore --log");
   render->add_option("--scenario", r_scenario, "Draw this scenario alone (no log)");
   render->add_option("--out,-o", r_out, "Output picture (.png or .svg)")->required();
   render->add_option("--title", r_title, "Title above the map");
+  render->add_option("--region", r_region, "Zoom: draw only x0,y0,x1,y1 (metres)");
 
   std::string s_scenario, s_out;
   bool s_json = false;
@@ -176,7 +237,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (explore->parsed()) return Explore(ex);
-    if (render->parsed()) return Render(r_scenario, r_log, r_out, r_title);
+    if (render->parsed()) return Render(r_scenario, r_log, r_out, r_title, r_region);
     if (scenario->parsed()) return Scenario(s_scenario, s_out, s_json);
   } catch (const sim::InputError& e) {
     std::cerr << "mldm-ast: " << e.what() << '\n';

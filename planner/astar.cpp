@@ -67,6 +67,18 @@ float CostGrid::ClearanceAt(sim::Vec2 p) const {
   return grid_.Contains(x, y) ? clearance_m_[grid_.Index(x, y)] : 0.0f;
 }
 
+double PathRisk(const CostGrid& costs, const std::vector<sim::Vec2>& path) {
+  double j = 0.0;
+  const double step = costs.grid().resolution_m / 2;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const sim::Vec2 a = path[i - 1], b = path[i];
+    const double len = sim::Norm(b - a);
+    const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
+    for (int k = 0; k < n; ++k) j += costs.RiskAt(a + (b - a) * ((k + 0.5) / n)) * (len / n);
+  }
+  return j;
+}
+
 std::optional<AstarResult> Astar(const CostGrid& costs, sim::Vec2 start, sim::Vec2 goal) {
   const sim::GridSpec& g = costs.grid();
   const int sx = g.CellX(start.x), sy = g.CellY(start.y), gx = g.CellX(goal.x), gy = g.CellY(goal.y);

@@ -14,12 +14,12 @@
 namespace mldm::planner {
 
 struct CostParams {
-  double hard_clearance_m = 0.45;   // centre closer than this to an occupied cell: blocked
-  double soft_clearance_m = 1.0;    // closer than this: penalized
+  double hard_clearance_m = 0.7;    // centre closer than this to an occupied cell's centre: blocked
+  double soft_clearance_m = 1.2;    // closer than this: penalized
   double clearance_weight = 1.5;    // penalty at the hard limit, falling linearly to 0 at the soft one
   double risk_weight = 4.0;         // cost multiplier per unit of CVaR risk
   double max_risk = 0.7;            // riskier cells are blocked
-  double unobserved_risk = 0.2;     // risk assumed where the terrain sensor has not looked
+  double unobserved_risk = 0.1;     // risk assumed where the terrain sensor has not looked
   bool unknown_passable = false;    // may paths cross unknown cells?
   double unknown_cost = 3.0;        // their multiplier if so
 };
@@ -46,6 +46,10 @@ class CostGrid {
   std::vector<float> risk_;
   std::vector<float> clearance_m_;
 };
+
+// J along a path through the cost grid: the sum over its segments of rho = risk x length, the
+// risk sampled every half cell (Section IV-C).
+double PathRisk(const CostGrid& costs, const std::vector<sim::Vec2>& path);
 
 struct AstarResult {
   std::vector<sim::Vec2> path;  // from start to goal, cell centres between the exact endpoints

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "sim/episode.h"
 #include "sim/rng.h"
 
@@ -22,6 +24,10 @@ class Controller {
   virtual sim::VelocityCommand Command(const sim::World& world, const sim::EpisodeState& state, bool scanned) = 0;
   // A deep copy, for snapshots of (state, controller) pairs.
   virtual std::unique_ptr<Controller> Clone() const = 0;
+  // Records for the episode log beyond the trajectory (decisions, overlays for render); only
+  // kept once StartRecording has been called.
+  virtual void StartRecording() {}
+  virtual std::vector<nlohmann::json> LogRecords() const { return {}; }
 };
 
 // The scan's returns as points in the robot frame.

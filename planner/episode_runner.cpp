@@ -14,6 +14,7 @@ EpisodeRun RunEpisode(const sim::World& world, Controller& controller, std::uint
     run.log.seed = seed;
     run.log.controller = controller.name();
     run.log.samples.push_back(sim::SampleOf(world, s));
+    controller.StartRecording();
   }
   bool scanned = true;
   while (s.tick < ticks && s.alive) {
@@ -24,6 +25,7 @@ EpisodeRun RunEpisode(const sim::World& world, Controller& controller, std::uint
   }
   if (record) {
     run.log.events = s.events;
+    run.log.extra = controller.LogRecords();
     sim::CaptureCoverage(s, run.log);
     run.log.summary = EpisodeSummary(world, s);
   }

@@ -15,7 +15,7 @@ namespace mldm::planner {
 struct KinoParams {
   int steps = 8;              // N: controls over the horizon
   double dt_s = 0.375;        // one control step; horizon N * dt = 3 s
-  double ref_speed_mps = 0.8; // the reference advances along x_A* at this speed, reached from
+  double ref_speed_mps = 0.9; // the reference advances along x_A* at this speed, reached from
                               // the current speed at the robot's acceleration limit
   double min_speed_mps = 0.0; // forward only: the planner turns in place rather than reverse
   double w_track = 1.0;       // per m2 of position error, per step

@@ -20,15 +20,20 @@ LocalIrm::LocalIrm(const RobotMap& map, const CostGrid& costs, sim::Vec2 center,
       const sim::Vec2 c = grid_.Center(x, y);
       cell.traversable = !costs.BlockedAt(c);
       const int mx0 = mg.CellX(grid_.origin.x + x * p.cell_m + 1e-9), my0 = mg.CellY(grid_.origin.y + y * p.cell_m + 1e-9);
-      int uncovered = 0;
+      int free_unseen = 0, unknown = 0;
       float risk = 0.0f;
       for (int dy = 0; dy < per; ++dy)
         for (int dx = 0; dx < per; ++dx) {
           const int mx = mx0 + dx, my = my0 + dy;
           if (!mg.Contains(mx, my)) continue;
-          if (map.State(mx, my) != CellState::kOccupied && !map.Seen(mx, my)) ++uncovered;
+          const CellState st = map.State(mx, my);
+          if (st == CellState::kOccupied) cell.opaque = true;
+          else if (!map.Seen(mx, my)) (st == CellState::kFree ? free_unseen : unknown)++;
           risk = std::max(risk, costs.RiskAt(mg.Center(mx, my)));
         }
+      // Unknown space counts as coverable only in cells clear of walls: the unknown inside a
+      // thick wall, behind its mapped face, can never be seen.
+      const int uncovered = free_unseen + (cell.opaque ? 0 : unknown);
       cell.uncovered_m2 = static_cast<float>(uncovered * mg.CellArea());
       cell.risk = risk;
     }
@@ -45,6 +50,55 @@ namespace {
 constexpr int kMaxCells = 32 * 32;  // local IRMs up to 32 x 32 cells
 using CellSet = std::bitset<kMaxCells>;
 
+// The cells within the view radius of a node, each with the cells its line of sight crosses
+// (a Bresenham line from the node, ends excluded): the reward counts only what is in view.
+struct ViewCell {
+  int dx, dy;
+  std::vector<std::pair<int, int>> between;
+};
+
+std::vector<ViewCell> ViewStencil(double radius_m, double cell_m) {
+  const int r = static_cast<int>(std::ceil(radius_m / cell_m));
+  std::vector<ViewCell> out;
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx) {
+      if ((dx * dx + dy * dy) * cell_m * cell_m > radius_m * radius_m) continue;
+      ViewCell v{dx, dy, {}};
+      const int n = std::max(std::abs(dx), std::abs(dy));
+      for (int k = 1; k < n; ++k) {
+        const int x = static_cast<int>(std::lround(static_cast<double>(dx) * k / n));
+        const int y = static_cast<int>(std::lround(static_cast<double>(dy) * k / n));
+        if (v.between.empty() || v.between.back() != std::make_pair(x, y)) v.between.emplace_back(x, y);
+      }
+      out.push_back(std::move(v));
+    }
+  return out;
+}
+
+// Uncovered area in view of cell (x, y) not yet in `collected`; marks it there.
+double ViewGain(const LocalIrm& irm, const std::vector<ViewCell>& stencil, int x, int y, CellSet& collected) {
+  const sim::GridSpec& g = irm.grid();
+  double sum = 0.0;
+  for (const ViewCell& v : stencil) {
+    const int cx = x + v.dx, cy = y + v.dy;
+    if (!g.Contains(cx, cy)) continue;
+    const auto i = static_cast<int>(g.Index(cx, cy));
+    if (collected[i]) continue;
+    bool visible = true;
+    for (const auto& [bx, by] : v.between) {
+      const int ix = x + bx, iy = y + by;
+      if (g.Contains(ix, iy) && irm.At(ix, iy).opaque) {
+        visible = false;
+        break;
+      }
+    }
+    if (!visible) continue;
+    collected.set(i);
+    sum += irm.At(cx, cy).uncovered_m2;
+  }
+  return sum;
+}
+
 struct Beam {
   std::vector<int> cells;  // path, as local-grid indices
   CellSet collected;       // cells whose uncovered area this path has already counted
@@ -55,35 +109,38 @@ struct Beam {
 
 }  // namespace
 
+double PathUtility(const LocalIrm& irm, const std::vector<sim::Vec2>& path, const LocalPolicyParams& p) {
+  const sim::GridSpec& g = irm.grid();
+  if (static_cast<int>(g.size()) > kMaxCells || path.empty()) return 0.0;
+  const auto stencil = ViewStencil(p.view_radius_m, g.resolution_m);
+  CellSet collected;
+  double value = 0.0, discount = 1.0;
+  int last = -1, steps = 0;
+  for (std::size_t i = 0; i < path.size() && steps <= p.horizon; ++i) {
+    const int x = g.CellX(path[i].x), y = g.CellY(path[i].y);
+    if (!g.Contains(x, y)) break;
+    const int cell = static_cast<int>(g.Index(x, y));
+    if (cell == last) continue;
+    last = cell;
+    const double gain = ViewGain(irm, stencil, x, y, collected);
+    if (steps > 0) value += discount * gain;  // the first node is where the robot stands
+    discount *= p.discount;
+    ++steps;
+  }
+  return value;
+}
+
 LocalPolicy SolveLocalPolicy(const LocalIrm& irm, sim::Vec2 robot, const LocalPolicyParams& p) {
   const sim::GridSpec& g = irm.grid();
   LocalPolicy out;
   const int sx = g.CellX(robot.x), sy = g.CellY(robot.y);
   if (!g.Contains(sx, sy) || static_cast<int>(g.size()) > kMaxCells) return out;
-  const int r = static_cast<int>(std::ceil(p.view_radius_m / g.resolution_m));
-  std::vector<std::pair<int, int>> disc;
-  for (int dy = -r; dy <= r; ++dy)
-    for (int dx = -r; dx <= r; ++dx)
-      if ((dx * dx + dy * dy) * g.resolution_m * g.resolution_m <= p.view_radius_m * p.view_radius_m) disc.emplace_back(dx, dy);
-
-  auto gain = [&](const Beam& b, int x, int y, CellSet* mark) {
-    double sum = 0.0;
-    for (const auto& [dx, dy] : disc) {
-      const int cx = x + dx, cy = y + dy;
-      if (!g.Contains(cx, cy)) continue;
-      const auto i = static_cast<int>(g.Index(cx, cy));
-      if (b.collected[i]) continue;
-      sum += irm.At(cx, cy).uncovered_m2;
-      if (mark) mark->set(i);
-    }
-    return sum;
-  };
-
+  const auto stencil = ViewStencil(p.view_radius_m, g.resolution_m);
   Beam start;
   start.cells.push_back(static_cast<int>(g.Index(sx, sy)));
   start.visited.set(start.cells[0]);
   // What the robot sees from where it stands is not the policy's doing: count it as collected.
-  gain(start, sx, sy, &start.collected);
+  ViewGain(irm, stencil, sx, sy, start.collected);
   std::vector<Beam> beams{start};
   constexpr int kDx[8] = {1, 0, -1, 0, 1, -1, -1, 1}, kDy[8] = {0, 1, 0, -1, 1, 1, -1, -1};
   double discount = 1.0;
@@ -103,7 +160,7 @@ LocalPolicy SolveLocalPolicy(const LocalIrm& irm, sim::Vec2 robot, const LocalPo
         Beam c = b;
         c.cells.push_back(ni);
         c.visited.set(ni);
-        c.value += discount * gain(c, nx, ny, &c.collected);
+        c.value += discount * ViewGain(irm, stencil, nx, ny, c.collected);
         const double len = g.resolution_m * (k >= 4 ? std::sqrt(2.0) : 1.0);
         c.risk += 0.5 * (irm.At(x, y).risk + irm.At(nx, ny).risk) * len;
         next.push_back(std::move(c));

@@ -18,6 +18,7 @@ struct LocalIrmParams {
 
 struct LocalCell {
   bool traversable = false;  // the cost grid does not block the cell's centre
+  bool opaque = false;       // holds an occupied map cell: blocks the view
   float uncovered_m2 = 0.0f; // map cells in it not yet covered (as the robot believes), occupied ones excepted
   float risk = 0.0f;         // highest perceived risk of its map cells
 };
@@ -51,6 +52,10 @@ struct LocalPolicy {
   double utility = 0.0;         // U of Eq. 3 for this policy: the discounted reward of Eq. 1
   double risk = 0.0;            // J: the sum over its edges of rho_ij = mean cell risk * length
 };
+
+// The discounted reward of Eq. 1 of a given path (cell centres from the robot's cell), as the
+// beam search scores it: used to compare the current plan with a new one.
+double PathUtility(const LocalIrm& irm, const std::vector<sim::Vec2>& path, const LocalPolicyParams& params);
 
 // Eq. 1: argmax over paths of sum_t gamma^t r_t, r_t the newly covered area at step t (each
 // cell's area counted once per path). Beam search, ties broken by a fixed action order.

@@ -59,6 +59,21 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
   const double res = grid_.resolution_m;
   const double c = std::cos(pose.theta), s = std::sin(pose.theta);
   const double cover2 = params_.coverage_radius_m * params_.coverage_radius_m;
+  // A cell that a return lands in is not cleared by the same scan's other beams grazing past
+  // it: a wall face cuts cells, and those beams see only the free part of the cell.
+  std::vector<std::size_t> hits;
+  hits.reserve(scan.size());
+  for (int i = 0; i < n; ++i) {
+    const double range = scan[static_cast<std::size_t>(i)];
+    if (range >= lidar_range_m - 1e-3) continue;
+    const double a = sim::World::BeamAngle(i, n);
+    const sim::Vec2 dir = sim::Rotate({std::cos(a), std::sin(a)}, c, s);
+    const int hx = grid_.CellX(pose.x + dir.x * range), hy = grid_.CellY(pose.y + dir.y * range);
+    if (grid_.Contains(hx, hy)) hits.push_back(grid_.Index(hx, hy));
+  }
+  std::sort(hits.begin(), hits.end());
+  hits.erase(std::unique(hits.begin(), hits.end()), hits.end());
+  auto is_hit = [&](int x, int y) { return std::binary_search(hits.begin(), hits.end(), grid_.Index(x, y)); };
   for (int i = 0; i < n; ++i) {
     const double a = sim::World::BeamAngle(i, n);
     const sim::Vec2 dir = sim::Rotate({std::cos(a), std::sin(a)}, c, s);
@@ -75,7 +90,7 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
     while (grid_.Contains(ix, iy)) {
       const double t_next = std::min(t_max_x, t_max_y);
       if (t_next >= trace) break;  // the return (or the trace limit) lies in this cell
-      Add(ix, iy, params_.miss_logodds);
+      if (!is_hit(ix, iy)) Add(ix, iy, params_.miss_logodds);
       if (t <= params_.coverage_radius_m) MarkSeen(ix, iy, pose, cover2);
       t = t_next;
       if (t_max_x < t_max_y) {
@@ -93,7 +108,7 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
       hy = grid_.CellY(pose.y + dir.y * range);
       if (grid_.Contains(hx, hy)) Add(hx, hy, params_.hit_logodds);
     }
-    if ((ix != hx || iy != hy) && range > trace) Add(ix, iy, params_.miss_logodds);
+    if ((ix != hx || iy != hy) && range > trace && !is_hit(ix, iy)) Add(ix, iy, params_.miss_logodds);
     if (t <= params_.coverage_radius_m) MarkSeen(ix, iy, pose, cover2);
   }
 }

@@ -1,4 +1,5 @@
 add_library(mldm_sim
+  config.cpp
   coverage.cpp
   episode.cpp
   episode_log.cpp

@@ -34,6 +34,41 @@ int SimParams::ScansPerTerrainUpdate() const {
   return WholeRatio("terrain_sensor.rate_hz", lidar.rate_hz, terrain_sensor.rate_hz);
 }
 
+void RegisterSimParams(ConfigRegistry& r, SimParams& p, const std::string& k) {
+  r.Add(k + "tick_hz", &p.tick_hz, 1, 1000, "physics and control rate (Hz)");
+  r.Add(k + "robot.length_m", &p.robot.length_m, 0.1, 10, "footprint length");
+  r.Add(k + "robot.width_m", &p.robot.width_m, 0.1, 10, "footprint width");
+  r.Add(k + "robot.max_speed_mps", &p.robot.max_speed_mps, 0.01, 20, "speed limit");
+  r.Add(k + "robot.max_accel_mps2", &p.robot.max_accel_mps2, 0.01, 50, "acceleration limit");
+  r.Add(k + "robot.max_turn_rate_rps", &p.robot.max_turn_rate_rps, 0.01, 20, "turn-rate limit");
+  r.Add(k + "robot.max_turn_accel_rps2", &p.robot.max_turn_accel_rps2, 0.01, 100, "turn acceleration limit");
+  r.Add(k + "robot.slip_per_roughness", &p.robot.slip_per_roughness, 0, 100, "slip fraction per metre of RMS roughness");
+  r.Add(k + "robot.slip_per_slope", &p.robot.slip_per_slope, 0, 100, "slip fraction per radian of slope");
+  r.Add(k + "robot.max_slip", &p.robot.max_slip, 0, 0.99, "largest slip fraction");
+  r.Add(k + "lidar.range_m", &p.lidar.range_m, 0.5, 200, "LiDAR range");
+  r.Add(k + "lidar.beams", &p.lidar.beams, 8, 4096, "beams over 360 degrees");
+  r.Add(k + "lidar.rate_hz", &p.lidar.rate_hz, 0.1, 100, "scan rate; must divide tick_hz");
+  r.Add(k + "lidar.range_noise_m", &p.lidar.range_noise_m, 0, 5, "range noise standard deviation");
+  r.Add(k + "terrain_sensor.range_m", &p.terrain_sensor.range_m, 0.5, 100, "terrain sensing range");
+  r.Add(k + "terrain_sensor.rate_hz", &p.terrain_sensor.rate_hz, 0.01, 100, "terrain sensing rate; must divide lidar.rate_hz");
+  r.Add(k + "terrain_sensor.slope_noise_rad", &p.terrain_sensor.slope_noise_rad, 0, 2, "slope noise at range 0");
+  r.Add(k + "terrain_sensor.step_noise_m", &p.terrain_sensor.step_noise_m, 0, 5, "step noise at range 0");
+  r.Add(k + "terrain_sensor.roughness_noise_m", &p.terrain_sensor.roughness_noise_m, 0, 5, "roughness noise at range 0");
+  r.Add(k + "terrain_sensor.noise_range_ref_m", &p.terrain_sensor.noise_range_ref_m, 0.01, 100, "noise grows by its base per this range");
+  r.Add(k + "terrain_sensor.cvar_alpha", &p.terrain_sensor.cvar_alpha, 0.01, 0.999, "CVaR level of the perceived risk");
+  r.Add(k + "terrain_sensor.risk.slope_crit_rad", &p.terrain_sensor.risk.slope_crit_rad, 0.01, 1.5, "slope at risk 1");
+  r.Add(k + "terrain_sensor.risk.step_crit_m", &p.terrain_sensor.risk.step_crit_m, 0.01, 10, "step at risk 1");
+  r.Add(k + "terrain_sensor.risk.roughness_crit_m", &p.terrain_sensor.risk.roughness_crit_m, 0.01, 10, "roughness at risk 1");
+  r.Add(k + "odometry.speed_noise_frac", &p.odometry.speed_noise_frac, 0, 1, "multiplicative wheel-speed noise");
+  r.Add(k + "odometry.turn_noise_rps", &p.odometry.turn_noise_rps, 0, 1, "additive turn-rate noise");
+  r.Add(k + "localization.correction_time_s", &p.localization.correction_time_s, 0.01, 1000, "time constant pulling the estimate to the truth");
+  r.Add(k + "localization.position_noise_m", &p.localization.position_noise_m, 0, 1, "position noise per tick");
+  r.Add(k + "localization.heading_noise_rad", &p.localization.heading_noise_rad, 0, 1, "heading noise per tick");
+  r.Add(k + "coverage.radius_m", &p.coverage.radius_m, 0.1, 50, "coverage radius (the paper's metric)");
+  r.Add(k + "coverage.resolution_m", &p.coverage.resolution_m, 0.05, 2, "coverage grid cell");
+  r.Add(k + "clearance_cap_m", &p.clearance_cap_m, 0.1, 50, "clearances are reported up to this distance");
+}
+
 void SimParams::Validate() const {
   RequirePositive("tick_hz", tick_hz);
   RequirePositive("robot.length_m", robot.length_m);

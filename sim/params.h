@@ -2,6 +2,7 @@
 // (docs/SIMULATOR.md). Plain structs: a default-constructed SimParams is the reference robot.
 #pragma once
 
+#include "sim/config.h"
 #include "sim/terrain.h"
 
 namespace mldm::sim {
@@ -72,5 +73,8 @@ struct SimParams {
   // Throws InputError (file "params") naming the first invalid field.
   void Validate() const;
 };
+
+// Binds every simulator parameter to the key `prefix + name` (e.g. "sim.lidar.range_m").
+void RegisterSimParams(ConfigRegistry& registry, SimParams& params, const std::string& prefix = "sim.");
 
 }  // namespace mldm::sim

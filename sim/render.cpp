@@ -27,6 +27,12 @@ constexpr Rgb kWall{0.18, 0.18, 0.20};
 constexpr Rgb kFence{0.95, 0.55, 0.0};
 constexpr Rgb kPath{0.85, 0.05, 0.10};
 constexpr Rgb kStart{0.05, 0.65, 0.20};
+constexpr Rgb kLocalPolicy{0.0, 0.70, 0.85};
+constexpr Rgb kGlobalPolicy{0.95, 0.50, 0.0};
+constexpr Rgb kGraphEdge{0.10, 0.60, 0.10};
+constexpr Rgb kBreadcrumb{0.50, 0.30, 0.10};
+constexpr Rgb kFrontier{1.0, 0.85, 0.0};
+constexpr Rgb kAstar{0.85, 0.0, 0.75};
 
 Rgb Mix(Rgb a, Rgb b, double t) { return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t}; }
 
@@ -99,7 +105,9 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
     throw InputError(out_path, "--out", out_path, "the picture must end in .png or .svg");
 
   const ScenarioSpec& sc = world.scenario();
-  const Vec2 size = sc.bounds_max - sc.bounds_min;
+  const bool zoom = options.region_hi.x > options.region_lo.x && options.region_hi.y > options.region_lo.y;
+  const Vec2 view_lo = zoom ? options.region_lo : sc.bounds_min;
+  const Vec2 size = (zoom ? options.region_hi : sc.bounds_max) - view_lo;
   const double scale = options.max_side_px / std::max(size.x, size.y);
   const double px = 1.0 / scale;  // one pixel in metres
   const int margin = 16, title_h = 40, legend_h = 34;
@@ -154,9 +162,11 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
     cairo_paint(cr);
 
     cairo_save(cr);
+    cairo_rectangle(cr, margin, margin + title_h, map_w, map_h);
+    cairo_clip(cr);
     cairo_translate(cr, margin, margin + title_h + map_h);
     cairo_scale(cr, scale, -scale);
-    cairo_translate(cr, -sc.bounds_min.x, -sc.bounds_min.y);
+    cairo_translate(cr, -view_lo.x, -view_lo.y);
     // Raster: cell (x, y) covers [origin + x res, origin + (x+1) res] in world units.
     cairo_save(cr);
     cairo_translate(cr, g.origin.x, g.origin.y);
@@ -171,7 +181,7 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
     for (const auto& s : sc.obstacles) DrawSolid(cr, s, px);
     cairo_set_line_width(cr, 2.0 * px);
     SetColor(cr, kWall);
-    cairo_rectangle(cr, sc.bounds_min.x, sc.bounds_min.y, size.x, size.y);
+    cairo_rectangle(cr, sc.bounds_min.x, sc.bounds_min.y, sc.bounds_max.x - sc.bounds_min.x, sc.bounds_max.y - sc.bounds_min.y);
     cairo_stroke(cr);
     const double dash[] = {6.0 * px, 4.0 * px};
     cairo_set_dash(cr, dash, 2, 0);
@@ -183,13 +193,65 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
     }
     cairo_set_dash(cr, nullptr, 0, 0);
 
+    // Planner overlays (the final global IRM, the last plan), drawn under the path.
+    if (log) {
+      for (const auto& rec : log->extra) {
+        if (rec.value("type", "") != "overlay" || !rec.contains("points")) continue;
+        const std::string style = rec.value("style", "");
+        std::vector<Vec2> pts;
+        for (const auto& p : rec["points"])
+          if (p.is_array() && p.size() == 2 && p[0].is_number() && p[1].is_number()) pts.push_back({p[0].get<double>(), p[1].get<double>()});
+        if (pts.empty()) continue;
+        if (style == "breadcrumb" || style == "frontier") {
+          for (const Vec2 q : pts) {
+            const double r = (style == "frontier" ? 5.0 : 3.0) * px;
+            if (style == "frontier") {
+              cairo_rectangle(cr, q.x - r, q.y - r, 2 * r, 2 * r);
+              SetColor(cr, kFrontier);
+              cairo_fill_preserve(cr);
+              cairo_set_source_rgb(cr, 0.3, 0.25, 0);
+              cairo_set_line_width(cr, 1.0 * px);
+              cairo_stroke(cr);
+            } else {
+              cairo_new_sub_path(cr);
+              cairo_arc(cr, q.x, q.y, r, 0, 2 * std::numbers::pi);
+              SetColor(cr, kBreadcrumb);
+              cairo_fill(cr);
+            }
+          }
+          continue;
+        }
+        const bool edge = style == "graph_edge";
+        SetColor(cr, edge ? kGraphEdge : style == "local_plan" ? kLocalPolicy : kAstar, edge ? 0.7 : 1.0);
+        cairo_set_line_width(cr, (edge ? 1.0 : 3.0) * px);
+        TracePoints(cr, pts, false);
+        cairo_stroke(cr);
+      }
+    }
     if (log && !log->samples.empty()) {
-      SetColor(cr, kPath, 0.9);
+      // The path, coloured by the policy active at each moment when the log has decisions.
+      std::vector<std::pair<double, std::string>> decisions;
+      for (const auto& rec : log->extra)
+        if (rec.value("type", "") == "decision" && rec.contains("t") && rec["t"].is_number())
+          decisions.emplace_back(rec["t"].get<double>(), rec.value("chosen", ""));
       cairo_set_line_width(cr, 2.0 * px);
       cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
-      cairo_move_to(cr, log->samples[0].truth.x, log->samples[0].truth.y);
-      for (const auto& s : log->samples) cairo_line_to(cr, s.truth.x, s.truth.y);
-      cairo_stroke(cr);
+      cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+      std::size_t di = 0;
+      for (std::size_t i = 1; i < log->samples.size(); ++i) {
+        const auto& a = log->samples[i - 1];
+        const auto& b = log->samples[i];
+        while (di + 1 < decisions.size() && decisions[di + 1].first <= a.time_s) ++di;
+        Rgb color = kPath;
+        if (!decisions.empty() && decisions[di].first <= a.time_s) {
+          if (decisions[di].second == "local") color = kLocalPolicy;
+          else if (decisions[di].second == "global") color = kGlobalPolicy;
+        }
+        SetColor(cr, color, 0.9);
+        cairo_move_to(cr, a.truth.x, a.truth.y);
+        cairo_line_to(cr, b.truth.x, b.truth.y);
+        cairo_stroke(cr);
+      }
       // The robot's footprint where the episode ended.
       const Pose2 end = log->samples.back().truth;
       const OrientedBox box = world.Footprint(end);
@@ -268,7 +330,18 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
     Legend(cr, lx, ly, RiskColor(0.6), "terrain risk"); lx += 120;
     Legend(cr, lx, ly, kLethal, "drop-off"); lx += 100;
     Legend(cr, lx, ly, Mix(kFree, kCovered, 0.45), "covered"); lx += 100;
-    Legend(cr, lx, ly, kPath, "path", true); lx += 80;
+    bool planner_log = false;
+    if (log)
+      for (const auto& rec : log->extra) planner_log = planner_log || rec.value("type", "") == "decision";
+    if (planner_log) {
+      Legend(cr, lx, ly, kLocalPolicy, "path: local", true); lx += 110;
+      Legend(cr, lx, ly, kGlobalPolicy, "path: global", true); lx += 115;
+      Legend(cr, lx, ly, kGraphEdge, "global IRM", true); lx += 105;
+      Legend(cr, lx, ly, kFrontier, "frontier"); lx += 85;
+      Legend(cr, lx, ly, kAstar, "last x_A*", true); lx += 95;
+    } else {
+      Legend(cr, lx, ly, kPath, "path", true); lx += 80;
+    }
     Legend(cr, lx, ly, kStart, "start"); lx += 80;
     Legend(cr, lx, ly, {0.95, 0.1, 0.1}, "collision"); lx += 100;
     Legend(cr, lx, ly, kLethal, "hazard");

@@ -11,6 +11,8 @@ namespace mldm::sim {
 struct RenderOptions {
   int max_side_px = 1600;  // the longer side of the map area
   std::string title;       // drawn above the map; empty: the scenario name
+  // Draw only this part of the world (a zoom); empty (lo == hi): the whole world.
+  Vec2 region_lo, region_hi;
 };
 
 // Draws the scenario (free space, terrain risk heat map, lethal drop-offs, walls, obstacles,

@@ -1,0 +1,491 @@
+#include "planner/planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "sim/world.h"
+
+namespace mldm::planner {
+
+const char* PolicyName(PolicyKind k) {
+  switch (k) {
+    case PolicyKind::kLocal: return "local";
+    case PolicyKind::kGlobal: return "global";
+    case PolicyKind::kNone: return "none";
+  }
+  return "none";
+}
+
+void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
+  const std::string k = "planner.";
+  r.Add(k + "kind", &c.kind, {"mldm", "hcp", "nbv", "hfe"}, "which planner: MLDM or a baseline");
+  r.Add(k + "map.resolution_m", &c.map.resolution_m, 0.1, 2, "robot map cell");
+  r.Add(k + "map.max_trace_m", &c.map.max_trace_m, 1, 100, "free space traced along beams up to this range");
+  r.Add(k + "cost.hard_clearance_m", &c.cost.hard_clearance_m, 0, 5, "A*: blocked closer than this to an occupied cell");
+  r.Add(k + "cost.soft_clearance_m", &c.cost.soft_clearance_m, 0, 10, "A*: penalized closer than this");
+  r.Add(k + "cost.clearance_weight", &c.cost.clearance_weight, 0, 100, "A*: penalty at the hard clearance");
+  r.Add(k + "cost.risk_weight", &c.cost.risk_weight, 0, 100, "A*: cost multiplier per unit of CVaR risk");
+  r.Add(k + "cost.max_risk", &c.cost.max_risk, 0, 1, "A*: riskier cells are blocked");
+  r.Add(k + "cost.unobserved_risk", &c.cost.unobserved_risk, 0, 1, "risk assumed where the terrain is unobserved");
+  r.Add(k + "frontier.min_cells", &c.frontier.min_cells, 1, 1000, "smallest frontier cluster");
+  r.Add(k + "frontier.max_extent_m", &c.frontier.max_extent_m, 0.5, 100, "frontier clusters are split beyond this");
+  r.Add(k + "frontier.gain_radius_m", &c.frontier.gain_radius_m, 0.5, 50, "frontier gain: unknown area within this radius");
+  r.Add(k + "local_irm.size_m", &c.local_irm.size_m, 4, 32, "local IRM side (at most 32 cells)");
+  r.Add(k + "local_irm.cell_m", &c.local_irm.cell_m, 0.5, 4, "local IRM cell");
+  r.Add(k + "local.horizon", &c.local.horizon, 1, 40, "T^l: local policy horizon in cells (Eq. 1)");
+  r.Add(k + "local.discount", &c.local.discount, 0.01, 1, "gamma_l (Eq. 1)");
+  r.Add(k + "local.beam_width", &c.local.beam_width, 1, 512, "beam search width");
+  r.Add(k + "local.view_radius_m", &c.local.view_radius_m, 0.5, 10, "reward radius around each path node");
+  r.Add(k + "local.min_reward_m2", &c.local.min_reward_m2, 0, 1000, "no local policy below this utility");
+  r.Add(k + "global_irm.breadcrumb_spacing_m", &c.global_irm.breadcrumb_spacing_m, 0.5, 50, "breadcrumb spacing");
+  r.Add(k + "global_irm.breadcrumb_link_m", &c.global_irm.breadcrumb_link_m, 1, 100, "breadcrumb link range");
+  r.Add(k + "global_irm.frontier_link_m", &c.global_irm.frontier_link_m, 1, 100, "frontier-to-breadcrumb link range");
+  r.Add(k + "global_irm.frontier_match_m", &c.global_irm.frontier_match_m, 0.1, 20, "frontier identity across cycles");
+  r.Add(k + "global_irm.line_clearance_m", &c.global_irm.line_clearance_m, 0, 5, "edges keep this clearance");
+  r.Add(k + "global_irm.min_gain_m2", &c.global_irm.min_gain_m2, 0, 1000, "frontiers of less gain are dropped");
+  r.Add(k + "global.discount", &c.global.discount, 0.01, 1, "gamma_g per step (Eq. 2)");
+  r.Add(k + "global.step_m", &c.global.step_m, 0.1, 100, "path length of one global step");
+  r.Add(k + "global.risk_weight", &c.global.risk_weight, 0, 100, "graph search: length + weight * risk");
+  r.Add(k + "global.min_distance_m", &c.global.min_distance_m, 0, 100, "nearer frontiers are left to the local policy");
+  r.Add(k + "kino.steps", &c.kino.steps, 2, 40, "N: kinodynamic horizon steps");
+  r.Add(k + "kino.dt_s", &c.kino.dt_s, 0.05, 2, "kinodynamic step");
+  r.Add(k + "kino.ref_speed_mps", &c.kino.ref_speed_mps, 0.05, 5, "reference speed along x_A*");
+  r.Add(k + "kino.w_track", &c.kino.w_track, 0, 1000, "tracking weight");
+  r.Add(k + "kino.w_smooth_v", &c.kino.w_smooth_v, 0, 1000, "speed-change weight");
+  r.Add(k + "kino.w_smooth_w", &c.kino.w_smooth_w, 0, 1000, "turn-rate-change weight");
+  r.Add(k + "kino.w_clearance", &c.kino.w_clearance, 0, 10000, "clearance penalty weight");
+  r.Add(k + "kino.safe_clearance_m", &c.kino.safe_clearance_m, 0, 5, "clearance the trajectory keeps");
+  r.Add(k + "kino.algorithm", &c.kino.algorithm, {"lbfgs", "slsqp", "ccsaq"}, "NLopt algorithm");
+  r.Add(k + "kino.max_evaluations", &c.kino.max_evaluations, 1, 10000, "NLopt evaluation budget");
+  r.Add(k + "mldm.history_window_s", &c.mldm.history_window_s, 0.1, 600, "h: window of the policy history");
+  r.Add(k + "mldm.j_max", &c.mldm.j_max, 0, 1e6, "Algorithm 1: J_max");
+  r.Add(k + "mldm.d_max", &c.mldm.d_max, 0, 1e6, "Algorithm 1: D_max");
+  r.Add(k + "mldm.j_floor", &c.mldm.j_floor, 1e-6, 100, "J below this counts as this");
+  r.Add(k + "mldm.d_floor", &c.mldm.d_floor, 1e-6, 100, "D below this counts as this");
+  r.Add(k + "hcp.reach_m", &c.hcp.reach_m, 0.1, 50, "HCP keeps a global frontier until this near");
+  r.Add(k + "nbv.samples", &c.nbv.samples, 1, 1000, "NBV viewpoint samples");
+  r.Add(k + "nbv.radius_m", &c.nbv.radius_m, 1, 50, "NBV sampling radius");
+  r.Add(k + "nbv.cost_lambda", &c.nbv.cost_lambda, 0, 10, "NBV score = gain * exp(-lambda * distance)");
+  r.Add(k + "nbv.reach_m", &c.nbv.reach_m, 0.1, 20, "NBV viewpoint reached within this");
+  r.Add(k + "nbv.min_gain_m2", &c.nbv.min_gain_m2, 0, 1000, "below this NBV picks a random viewpoint");
+  r.Add(k + "hfe.reach_m", &c.hfe.reach_m, 0.1, 50, "HFE frontier reached within this");
+  r.Add(k + "exec.cycle_s", &c.exec.cycle_s, 0.05, 60, "planning period");
+  r.Add(k + "exec.keep_margin", &c.exec.keep_margin, 0, 10, "a new plan must beat the current one by this share");
+  r.Add(k + "exec.window_m", &c.exec.window_m, 8, 200, "cost-grid window around the robot");
+  r.Add(k + "exec.goal_reach_m", &c.exec.goal_reach_m, 0.1, 10, "end of x_A* reached within this");
+  r.Add(k + "exec.safety_margin_m", &c.exec.safety_margin_m, 0, 2, "safety layer: clearance kept from scan points");
+  r.Add(k + "exec.safety_horizon_s", &c.exec.safety_horizon_s, 0, 5, "safety layer: predicted motion checked");
+  r.Add(k + "exec.stall_time_s", &c.exec.stall_time_s, 0.1, 30, "commanded but not moving this long: back off");
+  r.Add(k + "exec.backoff_speed_mps", &c.exec.backoff_speed_mps, 0, 2, "backing-off speed");
+  r.Add(k + "exec.backoff_time_s", &c.exec.backoff_time_s, 0, 10, "backing-off duration");
+  r.Add(k + "exec.blocked_time_s", &c.exec.blocked_time_s, 0.1, 60, "safety layer overriding this long: the plan failed");
+  r.Add(k + "exec.blacklist_s", &c.exec.blacklist_s, 0, 600, "a failed goal is avoided this long");
+  r.Add(k + "exec.blacklist_radius_m", &c.exec.blacklist_radius_m, 0, 20, "radius around a failed goal");
+  r.Add(k + "exec.recovery_turn_rps", &c.exec.recovery_turn_rps, 0, 5, "turn rate when no policy exists");
+}
+
+Planner::Planner(const PlannerConfig& config, const sim::World& world, std::uint64_t seed)
+    : config_(config),
+      robot_(world.params().robot),
+      lidar_range_m_(world.params().lidar.range_m),
+      map_(world.scenario().bounds_min - sim::Vec2{2, 2}, world.scenario().bounds_max + sim::Vec2{2, 2}, config.map),
+      rng_(seed, "planner") {}
+
+sim::VelocityCommand Planner::Command(const sim::World& world, const sim::EpisodeState& state, bool scanned) {
+  if (scanned) map_.Integrate(state.estimated_pose, state.scan, lidar_range_m_);
+  if (!state.alive) return {};
+  const double now = state.time_s(world);
+  bool planned = false;
+  if (now >= next_cycle_s_) {
+    Cycle(world, state);
+    next_cycle_s_ = now + config_.exec.cycle_s;
+    planned = true;
+  }
+  if (scanned || planned) last_command_ = Track(world, state);
+  return last_command_;
+}
+
+void Planner::Score(PolicyEval& e, const std::deque<std::pair<double, bool>>& history, double now) const {
+  int h = 0;
+  for (const auto& [t, found] : history) h += (found && now - t <= config_.mldm.history_window_s) ? 1 : 0;
+  e.history = h;
+  // Eq. 8 with the guards of docs/PLANNER.md: J and D are floored, a policy not found has P = 0.
+  e.p_hat = e.found ? h / (std::max(e.risk, config_.mldm.j_floor) * std::max(e.discrepancy, config_.mldm.d_floor)) : 0.0;
+}
+
+bool Planner::Blacklisted(sim::Vec2 p, double now) const {
+  for (const auto& [q, until] : blacklist_)
+    if (now < until && sim::Norm(p - q) < config_.exec.blacklist_radius_m) return true;
+  return false;
+}
+
+bool Planner::PlanTo(const sim::EpisodeState& state, const CostGrid& costs, const std::vector<sim::Vec2>& route,
+                     PolicyEval& eval, double risk_beyond) {
+  const sim::Pose2 pose = state.estimated_pose;
+  // The farthest point of the route inside the cost window that A* can reach, trying at most
+  // four from the far end back.
+  int attempts = 0;
+  for (int i = static_cast<int>(route.size()) - 1; i >= 0 && attempts < 4; --i) {
+    const sim::Vec2 goal = route[static_cast<std::size_t>(i)];
+    if (costs.BlockedAt(goal) || Blacklisted(goal, now_s_)) continue;
+    ++attempts;
+    auto a = Astar(costs, pose.position(), goal);
+    if (!a) continue;
+    eval.astar_path = std::move(a->path);
+    // J: the risk along x_A*, plus (global) the graph's risk beyond its end.
+    eval.risk = PathRisk(costs, eval.astar_path) + risk_beyond;
+    eval.kino = PlanKinodynamic(config_.kino, robot_, pose, state.odometry.v_mps, state.odometry.omega_rps, eval.astar_path,
+                                &costs);
+    eval.discrepancy = eval.kino.discrepancy_m;
+    return true;
+  }
+  return false;
+}
+
+PolicyEval Planner::EvaluateLocal(const sim::EpisodeState& state, const CostGrid& costs) {
+  PolicyEval e;
+  const sim::Vec2 r = state.estimated_pose.position();
+  const LocalIrm irm(map_, costs, r, config_.local_irm);
+  LocalPolicy pol = SolveLocalPolicy(irm, r, config_.local);
+  // Keep the current local plan unless the new one is clearly better: replanning from scratch
+  // every cycle would make the robot dither between near-equal plans.
+  if (active_ == PolicyKind::kLocal && !local_plan_.empty()) {
+    std::vector<sim::Vec2> rest{r};
+    std::size_t nearest = 0;
+    for (std::size_t i = 0; i < local_plan_.size(); ++i)
+      if (sim::Norm(local_plan_[i] - r) < sim::Norm(local_plan_[nearest] - r)) nearest = i;
+    rest.insert(rest.end(), local_plan_.begin() + static_cast<std::ptrdiff_t>(nearest), local_plan_.end());
+    const double kept = PathUtility(irm, rest, config_.local);
+    bool clear = true;
+    for (const auto& p : rest) clear = clear && !costs.BlockedAt(p);
+    if (clear && kept >= config_.local.min_reward_m2 && pol.utility < kept * (1.0 + config_.exec.keep_margin)) {
+      pol.path = rest;
+      pol.utility = kept;
+      pol.found = true;
+    }
+  }
+  e.utility = pol.utility;
+  if (!pol.found) return e;
+  e.goal = pol.path.back();
+  e.found = PlanTo(state, costs, pol.path, e, 0.0);
+  if (e.found) e.route = pol.path;
+  return e;
+}
+
+PolicyEval Planner::EvaluateGlobal(const sim::EpisodeState& state, const CostGrid& costs, const GlobalIrm::Paths& paths,
+                                   int forced) {
+  PolicyEval e;
+  const sim::Vec2 r = state.estimated_pose.position();
+  const bool hfe = config_.kind == "hfe";
+  double best_score = 0.0;
+  for (const GraphNode& n : irm_.nodes()) {
+    if (!n.alive || n.kind != NodeKind::kFrontier || !std::isfinite(paths.cost[n.id])) continue;
+    if (forced >= 0 && n.id != forced) continue;
+    if (forced < 0 && !hfe && sim::Norm(n.p - r) < config_.global.min_distance_m) continue;
+    const double length = paths.length[n.id];
+    // Eq. 2 with the reward collected at the frontier, t = length / step; HFE's one-step
+    // look-ahead scores gain per metre instead.
+    const double utility = n.gain_m2 * std::pow(config_.global.discount, length / config_.global.step_m);
+    double score = hfe ? n.gain_m2 / (length + 1.0) : utility;
+    if (n.id == global_frontier_) score *= 1.0 + config_.exec.keep_margin;  // hysteresis, as for local plans
+    if (score > best_score) {
+      best_score = score;
+      e.frontier = n.id;
+      e.utility = utility;
+      e.risk = paths.risk[n.id];
+      e.goal = n.p;
+    }
+  }
+  if (e.frontier < 0) return e;
+  std::vector<sim::Vec2> route = irm_.PathTo(paths, r, e.frontier);
+  route.erase(route.begin());  // the robot itself
+  // PlanTo reaches the farthest route node it can within the window; the graph risk of the rest
+  // of the route is added to J. Try from the far end, as PlanTo does, to know which node it took.
+  for (int i = static_cast<int>(route.size()) - 1; i >= 0 && !e.found; --i) {
+    std::vector<sim::Vec2> upto(route.begin(), route.begin() + i + 1);
+    if (costs.BlockedAt(upto.back())) continue;
+    // Graph risk beyond node i: the frontier's risk minus the risk to node i along the route.
+    int id = e.frontier;
+    for (int k = static_cast<int>(route.size()) - 1; k > i && id >= 0; --k) id = paths.parent[id];
+    const double beyond = id >= 0 ? paths.risk[e.frontier] - paths.risk[id] : paths.risk[e.frontier];
+    e.found = PlanTo(state, costs, {upto.back()}, e, beyond);
+    if (static_cast<int>(route.size()) - i > 4) break;  // at most a few attempts
+  }
+  if (e.found) e.route = route;
+  return e;
+}
+
+void Planner::Activate(PolicyKind kind, const PolicyEval& eval) {
+  if (active_ == PolicyKind::kLocal && kind == PolicyKind::kGlobal) ++switches_l2g_;
+  if (active_ == PolicyKind::kGlobal && kind == PolicyKind::kLocal) ++switches_g2l_;
+  if (kind != PolicyKind::kNone) active_ = kind;  // the last active policy, for switch counting
+  if (kind == PolicyKind::kNone) {
+    path_.clear();
+    return;
+  }
+  path_ = eval.astar_path;
+  kino_ = eval.kino;
+  goal_ = eval.astar_path.empty() ? eval.goal : eval.astar_path.back();
+  local_plan_ = kind == PolicyKind::kLocal ? eval.route : std::vector<sim::Vec2>{};
+  global_frontier_ = kind == PolicyKind::kGlobal ? eval.frontier : -1;
+}
+
+void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
+  ++cycles_;
+  const double now = state.time_s(world);
+  now_s_ = now;
+  std::erase_if(blacklist_, [&](const auto& b) { return b.second <= now; });
+  const sim::Vec2 r = state.estimated_pose.position();
+  const sim::TerrainSensorParams& sensor = world.params().terrain_sensor;
+  const double half = config_.exec.window_m / 2;
+  costs_ = std::make_shared<const CostGrid>(map_, state.terrain_belief, sensor, config_.cost, r - sim::Vec2{half, half},
+                                            r + sim::Vec2{half, half});
+  const CostGrid& costs = *costs_;
+  const auto frontiers = ExtractFrontiers(map_, config_.frontier);
+  irm_.Apply(irm_.ComputeUpdates(map_, state.terrain_belief, sensor, r, frontiers, config_.global_irm));
+
+  Decision d;
+  d.time_s = now;
+  const std::string& kind = config_.kind;
+  PolicyKind chosen = PolicyKind::kNone;
+
+  auto prune = [&](std::deque<std::pair<double, bool>>& h) {
+    while (!h.empty() && now - h.front().first > config_.mldm.history_window_s) h.pop_front();
+  };
+  if (kind == "mldm") {
+    d.local = EvaluateLocal(state, costs);
+    const auto paths = irm_.ShortestPaths(map_, r, config_.global.risk_weight, config_.global_irm);
+    d.global = EvaluateGlobal(state, costs, paths, -1);
+    local_history_.emplace_back(now, d.local.found);
+    global_history_.emplace_back(now, d.global.found);
+    prune(local_history_);
+    prune(global_history_);
+    Score(d.local, local_history_, now);
+    Score(d.global, global_history_, now);
+    // Algorithm 1: argmax of P_hat * U, then the J_max / D_max override to the other policy.
+    if (d.local.found && d.global.found) {
+      chosen = d.local.p_hat * d.local.utility >= d.global.p_hat * d.global.utility ? PolicyKind::kLocal : PolicyKind::kGlobal;
+      d.reason = "argmax";
+      const PolicyEval& c = chosen == PolicyKind::kLocal ? d.local : d.global;
+      if (c.risk > config_.mldm.j_max || c.discrepancy > config_.mldm.d_max) {
+        d.reason = c.risk > config_.mldm.j_max ? "j_max" : "d_max";
+        chosen = chosen == PolicyKind::kLocal ? PolicyKind::kGlobal : PolicyKind::kLocal;
+      }
+    } else if (d.local.found || d.global.found) {
+      // Only one policy exists; the override has no other policy to switch to.
+      chosen = d.local.found ? PolicyKind::kLocal : PolicyKind::kGlobal;
+      d.reason = "only";
+    }
+  } else if (kind == "hcp" || kind == "hfe") {
+    const double reach = kind == "hcp" ? config_.hcp.reach_m : config_.hfe.reach_m;
+    const auto paths = irm_.ShortestPaths(map_, r, config_.global.risk_weight, config_.global_irm);
+    if (committed_frontier_ >= 0) {
+      const auto& nodes = irm_.nodes();
+      const bool alive = committed_frontier_ < static_cast<int>(nodes.size()) && nodes[committed_frontier_].alive;
+      if (alive && sim::Norm(committed_goal_ - r) > reach) {
+        d.global = EvaluateGlobal(state, costs, paths, committed_frontier_);
+        if (d.global.found) {
+          chosen = PolicyKind::kGlobal;
+          d.reason = "committed";
+        }
+      }
+      if (chosen == PolicyKind::kNone) committed_frontier_ = -1;
+    }
+    if (chosen == PolicyKind::kNone && kind == "hcp") {
+      d.local = EvaluateLocal(state, costs);
+      if (d.local.found) {
+        chosen = PolicyKind::kLocal;
+        d.reason = "local_preferred";
+      }
+    }
+    if (chosen == PolicyKind::kNone) {
+      d.global = EvaluateGlobal(state, costs, paths, -1);
+      if (d.global.found) {
+        chosen = PolicyKind::kGlobal;
+        d.reason = kind == "hcp" ? "no_local" : "frontier";
+        committed_frontier_ = d.global.frontier;
+        committed_goal_ = d.global.goal;
+      }
+    }
+  } else {  // nbv: sample viewpoints near the robot; best gain discounted by distance
+    PolicyEval& e = d.local;
+    const bool keep = has_nbv_goal_ && sim::Norm(nbv_goal_ - r) > config_.nbv.reach_m && !costs.BlockedAt(nbv_goal_);
+    std::vector<std::pair<double, sim::Vec2>> candidates;
+    if (keep) {
+      candidates.emplace_back(1.0, nbv_goal_);
+      d.reason = "committed";
+    } else {
+      const sim::GridSpec& g = map_.grid();
+      const double gr = config_.frontier.gain_radius_m;
+      const int cr = static_cast<int>(std::ceil(gr / g.resolution_m));
+      double best_gain = 0.0;
+      for (int i = 0; i < config_.nbv.samples; ++i) {
+        const double a = rng_.Uniform(-std::numbers::pi, std::numbers::pi);
+        const double dist = rng_.Uniform(1.5, config_.nbv.radius_m);
+        const sim::Vec2 p = r + sim::Vec2{std::cos(a), std::sin(a)} * dist;
+        if (costs.BlockedAt(p)) continue;
+        int unseen = 0;
+        const int cx = g.CellX(p.x), cy = g.CellY(p.y);
+        for (int y = cy - cr; y <= cy + cr; ++y)
+          for (int x = cx - cr; x <= cx + cr; ++x)
+            if (g.Contains(x, y) && sim::Norm(g.Center(x, y) - p) <= gr && !map_.Seen(x, y) &&
+                map_.State(x, y) != CellState::kOccupied)
+              ++unseen;
+        const double gain = unseen * g.CellArea();
+        best_gain = std::max(best_gain, gain);
+        candidates.emplace_back(gain * std::exp(-config_.nbv.cost_lambda * dist), p);
+      }
+      // Nothing worth seeing nearby: NBV has no global layer, so it wanders to a random viewpoint.
+      if (best_gain < config_.nbv.min_gain_m2)
+        for (auto& c : candidates) c.first = rng_.Uniform();
+      std::stable_sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+      d.reason = best_gain < config_.nbv.min_gain_m2 ? "random" : "best_view";
+    }
+    for (std::size_t i = 0; i < candidates.size() && i < 4 && !e.found; ++i) {
+      e.goal = candidates[i].second;
+      e.utility = candidates[i].first;
+      e.found = PlanTo(state, costs, {e.goal}, e, 0.0);
+    }
+    has_nbv_goal_ = e.found;
+    nbv_goal_ = e.goal;
+    if (e.found) chosen = PolicyKind::kLocal;
+  }
+  if (chosen == PolicyKind::kNone) d.reason = "none";
+  d.chosen = chosen;
+  Activate(chosen, chosen == PolicyKind::kGlobal ? d.global : d.local);
+  last_ = d;
+  if (sink_) sink_->push_back(d);
+  if (recorded_) recorded_->push_back(d);
+}
+
+void Planner::StartRecording() { recorded_ = std::make_shared<std::vector<Decision>>(); }
+
+namespace {
+nlohmann::json Points(const std::vector<sim::Vec2>& pts) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& p : pts) a.push_back({std::round(p.x * 100) / 100, std::round(p.y * 100) / 100});
+  return a;
+}
+nlohmann::json EvalJson(const PolicyEval& e) {
+  return {{"found", e.found}, {"U", e.utility}, {"J", e.risk}, {"D", e.discrepancy}, {"h", e.history}, {"P", e.p_hat},
+          {"goal", {e.goal.x, e.goal.y}}};
+}
+}  // namespace
+
+std::vector<nlohmann::json> Planner::LogRecords() const {
+  std::vector<nlohmann::json> out;
+  if (!recorded_) return out;
+  for (const Decision& d : *recorded_) {
+    const PolicyEval& c = d.chosen == PolicyKind::kGlobal ? d.global : d.local;
+    out.push_back({{"type", "decision"}, {"t", d.time_s}, {"chosen", PolicyName(d.chosen)}, {"reason", d.reason},
+                   {"local", EvalJson(d.local)}, {"global", EvalJson(d.global)}, {"astar", Points(c.astar_path)}});
+  }
+  for (const GraphEdge& e : irm_.edges()) {
+    const auto& a = irm_.nodes()[e.a];
+    const auto& b = irm_.nodes()[e.b];
+    if (a.alive && b.alive) out.push_back({{"type", "overlay"}, {"style", "graph_edge"}, {"points", Points({a.p, b.p})}});
+  }
+  std::vector<sim::Vec2> crumbs, frontiers;
+  for (const auto& n : irm_.nodes())
+    if (n.alive) (n.kind == NodeKind::kBreadcrumb ? crumbs : frontiers).push_back(n.p);
+  out.push_back({{"type", "overlay"}, {"style", "breadcrumb"}, {"points", Points(crumbs)}});
+  out.push_back({{"type", "overlay"}, {"style", "frontier"}, {"points", Points(frontiers)}});
+  if (!recorded_->empty()) {
+    const Decision& last = recorded_->back();
+    if (!last.local.route.empty()) out.push_back({{"type", "overlay"}, {"style", "local_plan"}, {"points", Points(last.local.route)}});
+    const PolicyEval& c = last.chosen == PolicyKind::kGlobal ? last.global : last.local;
+    if (!c.astar_path.empty()) out.push_back({{"type", "overlay"}, {"style", "astar"}, {"points", Points(c.astar_path)}});
+  }
+  return out;
+}
+
+sim::VelocityCommand Planner::Guard(const sim::EpisodeState& state, sim::VelocityCommand cmd) const {
+  const auto points = ScanPoints(state.scan);
+  double hx = 0, hy = 0;
+  // Predict the motion in the robot's frame (the scan's frame) and test each pose's footprint.
+  auto safe = [&](const sim::VelocityCommand& c) {
+    const int steps = 4;
+    const double dt = config_.exec.safety_horizon_s / steps;
+    sim::Pose2 q{0, 0, 0};
+    for (int k = 1; k <= steps; ++k) {
+      const double phi = q.theta + 0.5 * c.omega_rps * dt;
+      q = {q.x + c.v_mps * std::cos(phi) * dt, q.y + c.v_mps * std::sin(phi) * dt, q.theta + c.omega_rps * dt};
+      const double cs = std::cos(q.theta), sn = std::sin(q.theta);
+      for (const sim::Vec2 p : points) {
+        const double dx = p.x - q.x, dy = p.y - q.y;
+        if (std::fabs(cs * dx + sn * dy) < hx && std::fabs(-sn * dx + cs * dy) < hy) return false;
+      }
+    }
+    return true;
+  };
+  const double turn_rate = cmd.omega_rps != 0.0 ? cmd.omega_rps : config_.exec.recovery_turn_rps;
+  const sim::VelocityCommand options[] = {cmd, {0.0, turn_rate}, {-config_.exec.backoff_speed_mps, 0.0}, {0.0, -turn_rate}};
+  // The full margin first; when the robot is already closer than that, smaller ones, so that
+  // it can always move away rather than freeze.
+  for (double margin : {config_.exec.safety_margin_m, config_.exec.safety_margin_m / 3, 0.0}) {
+    hx = robot_.length_m / 2 + margin;
+    hy = robot_.width_m / 2 + margin;
+    for (const auto& o : options)
+      if (safe(o)) return o;
+  }
+  return {-config_.exec.backoff_speed_mps, 0.0};
+}
+
+sim::VelocityCommand Planner::Track(const sim::World& world, const sim::EpisodeState& state) {
+  const sim::Pose2 pose = state.estimated_pose;
+  const double now = state.time_s(world);
+  // Stall: commanded to move, wheels still (pushing against something). Back off a little.
+  const bool commanded = std::fabs(last_command_.v_mps) > 0.05 || std::fabs(last_command_.omega_rps) > 0.05;
+  const bool still = std::fabs(state.odometry.v_mps) < 0.02 && std::fabs(state.odometry.omega_rps) < 0.02;
+  if (commanded && still) {
+    if (stalled_since_s_ < 0.0) stalled_since_s_ = now;
+    if (now - stalled_since_s_ >= config_.exec.stall_time_s) {
+      backoff_until_s_ = now + config_.exec.backoff_time_s;
+      stalled_since_s_ = -1.0;
+      next_cycle_s_ = backoff_until_s_;  // plan afresh once free
+    }
+  } else {
+    stalled_since_s_ = -1.0;
+  }
+  if (now < backoff_until_s_) return {-config_.exec.backoff_speed_mps, 0.0};
+
+  if (path_.empty()) return Guard(state, {0.0, config_.exec.recovery_turn_rps});  // look around for a way
+  if (sim::Norm(path_.back() - pose.position()) < config_.exec.goal_reach_m) {
+    path_.clear();
+    next_cycle_s_ = 0.0;  // plan again at once
+    return {0.0, 0.0};
+  }
+  // The rest of x_A* from the point nearest the robot.
+  std::size_t nearest = 0;
+  double best = INFINITY;
+  for (std::size_t i = 0; i < path_.size(); ++i) {
+    const double d = sim::Norm(path_[i] - pose.position());
+    if (d < best) {
+      best = d;
+      nearest = i;
+    }
+  }
+  std::vector<sim::Vec2> rest{pose.position()};
+  rest.insert(rest.end(), path_.begin() + static_cast<std::ptrdiff_t>(std::min(nearest + 1, path_.size() - 1)), path_.end());
+  kino_ = PlanKinodynamic(config_.kino, robot_, pose, state.odometry.v_mps, state.odometry.omega_rps, rest, costs_.get(),
+                          &kino_);
+  const sim::VelocityCommand cmd = kino_.controls.front();
+  const sim::VelocityCommand guarded = Guard(state, cmd);
+  if (guarded.v_mps != cmd.v_mps || guarded.omega_rps != cmd.omega_rps) {
+    next_cycle_s_ = std::min(next_cycle_s_, now + 0.2);  // the plan ran into something: replan soon
+    if (guarded_since_s_ < 0.0) guarded_since_s_ = now;
+    if (now - guarded_since_s_ >= config_.exec.blocked_time_s) {
+      // The plan cannot be followed: give up its goal for a while.
+      blacklist_.emplace_back(goal_, now + config_.exec.blacklist_s);
+      path_.clear();
+      local_plan_.clear();
+      guarded_since_s_ = -1.0;
+    }
+  } else {
+    guarded_since_s_ = -1.0;
+  }
+  return guarded;
+}
+
+}  // namespace mldm::planner
