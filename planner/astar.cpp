@@ -79,6 +79,42 @@ double PathRisk(const CostGrid& costs, const std::vector<sim::Vec2>& path) {
   return j;
 }
 
+GridDistances Dijkstra(const CostGrid& costs, sim::Vec2 start) {
+  const sim::GridSpec& g = costs.grid();
+  constexpr double kInfD = std::numeric_limits<double>::infinity();
+  GridDistances out{std::vector<double>(g.size(), kInfD), std::vector<double>(g.size(), kInfD)};
+  const int sx = g.CellX(start.x), sy = g.CellY(start.y);
+  if (!g.Contains(sx, sy)) return out;
+  using Entry = std::pair<double, std::int32_t>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  const auto s0 = static_cast<std::int32_t>(g.Index(sx, sy));
+  out.cost[s0] = out.length[s0] = 0.0;
+  open.push({0.0, s0});
+  constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  const double res = g.resolution_m;
+  while (!open.empty()) {
+    const auto [d, cell] = open.top();
+    open.pop();
+    if (d > out.cost[cell]) continue;
+    const int x = cell % g.nx, y = cell / g.nx;
+    for (int k = 0; k < 8; ++k) {
+      const int nx = x + kDx[k], ny = y + kDy[k];
+      if (costs.Blocked(nx, ny)) continue;
+      const bool diagonal = k >= 4;
+      if (diagonal && (costs.Blocked(x + kDx[k], y) || costs.Blocked(x, y + kDy[k]))) continue;
+      const double step = res * (diagonal ? std::numbers::sqrt2 : 1.0);
+      const double nd = d + step * 0.5 * (costs.Cost(nx, ny) + (costs.Blocked(x, y) ? costs.Cost(nx, ny) : costs.Cost(x, y)));
+      const auto n = static_cast<std::int32_t>(g.Index(nx, ny));
+      if (nd < out.cost[n]) {
+        out.cost[n] = nd;
+        out.length[n] = out.length[cell] + step;
+        open.push({nd, n});
+      }
+    }
+  }
+  return out;
+}
+
 std::optional<AstarResult> Astar(const CostGrid& costs, sim::Vec2 start, sim::Vec2 goal) {
   const sim::GridSpec& g = costs.grid();
   const int sx = g.CellX(start.x), sy = g.CellY(start.y), gx = g.CellX(goal.x), gy = g.CellY(goal.y);

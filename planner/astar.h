@@ -57,6 +57,13 @@ struct AstarResult {
   int expansions = 0;
 };
 
+// Dijkstra from `start` over the same graph as A*: the cost (and the path length) to every cell
+// of the window; infinity where unreachable.
+struct GridDistances {
+  std::vector<double> cost, length;
+};
+GridDistances Dijkstra(const CostGrid& costs, sim::Vec2 start);
+
 // 8-connected A* with the octile heuristic (admissible: every multiplier is at least 1), no
 // corner cutting past blocked cells. A blocked start is allowed (the robot may stand inside
 // an inflated margin); a blocked goal is not. Returns nothing when no path exists.

@@ -104,11 +104,12 @@ std::vector<GraphUpdate> GlobalIrm::ComputeUpdates(const RobotMap& map, const si
     sim::Vec2 pos = f.goal;
     if (best >= 0) {
       matched[best] = 1;
-      pos = nodes_[best].p;
-      if (nodes_[best].gain_m2 != f.unknown_m2) {
+      // The frontier recedes as the robot approaches: follow it, keeping the node's identity.
+      if (nodes_[best].gain_m2 != f.unknown_m2 || !(nodes_[best].p == f.goal)) {
         GraphNode n = nodes_[best];
         n.gain_m2 = f.unknown_m2;
-        out.push_back({GraphUpdate::Kind::kUpdateGain, n, {}});
+        n.p = f.goal;
+        out.push_back({GraphUpdate::Kind::kUpdateNode, n, {}});
       }
       if (best < static_cast<int>(adjacency_.size()) && !adjacency_[best].empty()) continue;
     } else {
@@ -146,8 +147,11 @@ void GlobalIrm::Apply(const std::vector<GraphUpdate>& updates) {
           adjacency_[u.node.id].clear();
         }
         break;
-      case GraphUpdate::Kind::kUpdateGain:
-        if (valid(u.node.id)) nodes_[u.node.id].gain_m2 = u.node.gain_m2;
+      case GraphUpdate::Kind::kUpdateNode:
+        if (valid(u.node.id)) {
+          nodes_[u.node.id].gain_m2 = u.node.gain_m2;
+          nodes_[u.node.id].p = u.node.p;
+        }
         break;
       case GraphUpdate::Kind::kAddEdge:
         if (valid(u.edge.a) && valid(u.edge.b) && u.edge.a != u.edge.b) {
@@ -174,6 +178,17 @@ void GlobalIrm::Apply(const std::vector<GraphUpdate>& updates) {
 
 GlobalIrm::Paths GlobalIrm::ShortestPaths(const RobotMap& map, sim::Vec2 from, double risk_weight,
                                           const GlobalIrmParams& p) const {
+  return ShortestPathsFrom(map, from, risk_weight, p, nullptr, nullptr);
+}
+
+GlobalIrm::Paths GlobalIrm::ShortestPaths(const RobotMap& map, sim::Vec2 from, double risk_weight, const GlobalIrmParams& p,
+                                          const CostGrid& costs, const GridDistances& distances) const {
+  return ShortestPathsFrom(map, from, risk_weight, p, &costs, &distances);
+}
+
+GlobalIrm::Paths GlobalIrm::ShortestPathsFrom(const RobotMap& map, sim::Vec2 from, double risk_weight,
+                                              const GlobalIrmParams& p, const CostGrid* costs,
+                                              const GridDistances* distances) const {
   const std::size_t n = nodes_.size();
   constexpr double kInf = std::numeric_limits<double>::infinity();
   Paths out{std::vector<double>(n, kInf), std::vector<double>(n, kInf), std::vector<double>(n, kInf), std::vector<int>(n, -1)};
@@ -181,6 +196,20 @@ GlobalIrm::Paths GlobalIrm::ShortestPaths(const RobotMap& map, sim::Vec2 from, d
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
   for (const auto& node : nodes_) {
     if (!node.alive) continue;
+    if (costs && distances) {
+      const sim::GridSpec& g = costs->grid();
+      const int x = g.CellX(node.p.x), y = g.CellY(node.p.y);
+      if (g.Contains(x, y)) {
+        // Inside the window the grid decides: reachable around walls, or not at all.
+        const std::size_t i = g.Index(x, y);
+        if (!std::isfinite(distances->cost[i])) continue;
+        out.cost[node.id] = distances->cost[i];
+        out.length[node.id] = distances->length[i];
+        out.risk[node.id] = 0.0;
+        open.push({out.cost[node.id], node.id});
+        continue;
+      }
+    }
     const double reach = node.kind == NodeKind::kBreadcrumb ? p.breadcrumb_link_m : p.frontier_link_m;
     const double d = sim::Norm(node.p - from);
     if (d > reach || !LineFree(map, from, node.p, p.line_clearance_m)) continue;
@@ -197,10 +226,12 @@ GlobalIrm::Paths GlobalIrm::ShortestPaths(const RobotMap& map, sim::Vec2 from, d
       const GraphEdge& e = edges_[ei];
       const int other = e.a == id ? e.b : e.a;
       if (!nodes_[other].alive) continue;
-      const double nc = c + e.length_m + risk_weight * e.risk;
+      // Lengths from the nodes' current positions: frontier nodes move as frontiers recede.
+      const double length = sim::Norm(nodes_[other].p - nodes_[id].p);
+      const double nc = c + length + risk_weight * e.risk;
       if (nc < out.cost[other] || (nc == out.cost[other] && id < out.parent[other])) {
         out.cost[other] = nc;
-        out.length[other] = out.length[id] + e.length_m;
+        out.length[other] = out.length[id] + length;
         out.risk[other] = out.risk[id] + e.risk;
         out.parent[other] = id;
         open.push({nc, other});

@@ -31,16 +31,16 @@ struct GraphEdge {
 };
 
 struct GraphUpdate {
-  enum class Kind : std::uint8_t { kAddNode, kRemoveNode, kUpdateGain, kAddEdge, kRemoveEdge };
+  enum class Kind : std::uint8_t { kAddNode, kRemoveNode, kUpdateNode, kAddEdge, kRemoveEdge };
   Kind kind;
-  GraphNode node;  // kAddNode (id assigned), kRemoveNode / kUpdateGain (id, gain)
+  GraphNode node;  // kAddNode (id assigned), kRemoveNode (id), kUpdateNode (id, position, gain)
   GraphEdge edge;  // kAddEdge / kRemoveEdge
 };
 
 struct GlobalIrmParams {
   double breadcrumb_spacing_m = 3.0;  // a breadcrumb when the robot is this far from all others
   double breadcrumb_link_m = 6.0;     // link breadcrumbs within this distance if the line is free
-  double frontier_link_m = 10.0;      // link a frontier to breadcrumbs within this distance
+  double frontier_link_m = 14.0;      // link a frontier to breadcrumbs within this distance (beyond the map's trace range)
   double frontier_match_m = 2.0;      // a new frontier this close to a known one updates it
   double line_clearance_m = 0.4;      // a free line keeps this far from occupied cells (sampled)
   double min_gain_m2 = 2.0;           // frontiers of less gain are dropped
@@ -69,10 +69,16 @@ class GlobalIrm {
     std::vector<int> parent;
   };
   Paths ShortestPaths(const RobotMap& map, sim::Vec2 from, double risk_weight, const GlobalIrmParams& params) const;
+  // The same, entering the graph at every node inside the cost grid's window at its grid
+  // distance from `from` (exact, around walls), and at nodes outside by free lines as above.
+  Paths ShortestPaths(const RobotMap& map, sim::Vec2 from, double risk_weight, const GlobalIrmParams& params,
+                      const CostGrid& costs, const GridDistances& distances) const;
   // Node positions from the entry node to `target`, preceded by `from`.
   std::vector<sim::Vec2> PathTo(const Paths& paths, sim::Vec2 from, int target) const;
 
  private:
+  Paths ShortestPathsFrom(const RobotMap& map, sim::Vec2 from, double risk_weight, const GlobalIrmParams& params,
+                          const CostGrid* costs, const GridDistances* distances) const;
   std::vector<GraphNode> nodes_;  // index = id
   std::vector<GraphEdge> edges_;
   std::vector<std::vector<int>> adjacency_;  // edge indices per node

@@ -178,6 +178,23 @@ LocalPolicy SolveLocalPolicy(const LocalIrm& irm, sim::Vec2 robot, const LocalPo
   out.risk = best.risk;
   out.found = best.value >= p.min_reward_m2 && best.cells.size() > 1;
   for (int c : best.cells) out.path.push_back(g.Center(c % g.nx, c / g.nx));
+  // The goal: the first node by which most of the reward is collected and that is not at the
+  // robot's feet; a path that loops back would otherwise end where it began.
+  out.goal_index = out.path.size() - 1;
+  {
+    CellSet collected;
+    ViewGain(irm, stencil, sx, sy, collected);
+    double value = 0.0, weight = 1.0;
+    for (std::size_t i = 1; i < best.cells.size(); ++i) {
+      weight *= p.discount;
+      const int c = best.cells[i];
+      value += weight * ViewGain(irm, stencil, c % g.nx, c / g.nx, collected);
+      if (value >= p.goal_share * best.value && sim::Norm(out.path[i] - robot) >= p.min_goal_distance_m) {
+        out.goal_index = i;
+        break;
+      }
+    }
+  }
   return out;
 }
 

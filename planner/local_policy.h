@@ -44,11 +44,14 @@ struct LocalPolicyParams {
   int beam_width = 24;
   double view_radius_m = 3.0;  // reward: uncovered area within this radius of each path node
   double min_reward_m2 = 2.0;  // below this utility no local policy is found
+  double goal_share = 0.9;     // the goal is where this share of the reward has been collected
+  double min_goal_distance_m = 2.0;  // ... but no nearer to the robot than this
 };
 
 struct LocalPolicy {
   bool found = false;
   std::vector<sim::Vec2> path;  // cell centres from the robot's cell (the policy pi^l)
+  std::size_t goal_index = 0;   // where 90% of its reward has been collected: the goal for x_A*
   double utility = 0.0;         // U of Eq. 3 for this policy: the discounted reward of Eq. 1
   double risk = 0.0;            // J: the sum over its edges of rho_ij = mean cell risk * length
 };

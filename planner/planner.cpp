@@ -38,6 +38,8 @@ void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
   r.Add(k + "local.beam_width", &c.local.beam_width, 1, 512, "beam search width");
   r.Add(k + "local.view_radius_m", &c.local.view_radius_m, 0.5, 10, "reward radius around each path node");
   r.Add(k + "local.min_reward_m2", &c.local.min_reward_m2, 0, 1000, "no local policy below this utility");
+  r.Add(k + "local.goal_share", &c.local.goal_share, 0.1, 1, "the local goal: where this share of the reward is collected");
+  r.Add(k + "local.min_goal_distance_m", &c.local.min_goal_distance_m, 0, 20, "the local goal is at least this far");
   r.Add(k + "global_irm.breadcrumb_spacing_m", &c.global_irm.breadcrumb_spacing_m, 0.5, 50, "breadcrumb spacing");
   r.Add(k + "global_irm.breadcrumb_link_m", &c.global_irm.breadcrumb_link_m, 1, 100, "breadcrumb link range");
   r.Add(k + "global_irm.frontier_link_m", &c.global_irm.frontier_link_m, 1, 100, "frontier-to-breadcrumb link range");
@@ -167,6 +169,7 @@ PolicyEval Planner::EvaluateLocal(const sim::EpisodeState& state, const CostGrid
   }
   e.utility = pol.utility;
   if (!pol.found) return e;
+  pol.path.resize(std::min(pol.path.size(), pol.goal_index + 1));  // up to the goal
   e.goal = pol.path.back();
   e.found = PlanTo(state, costs, pol.path, e, 0.0);
   if (e.found) e.route = pol.path;
@@ -175,44 +178,60 @@ PolicyEval Planner::EvaluateLocal(const sim::EpisodeState& state, const CostGrid
 
 PolicyEval Planner::EvaluateGlobal(const sim::EpisodeState& state, const CostGrid& costs, const GlobalIrm::Paths& paths,
                                    int forced) {
-  PolicyEval e;
   const sim::Vec2 r = state.estimated_pose.position();
   const bool hfe = config_.kind == "hfe";
-  double best_score = 0.0;
+  // Candidate frontiers by score, best first (Eq. 2: the reward collected at the frontier after
+  // length / step steps; HFE's one-step look-ahead scores gain per metre instead).
+  struct Candidate {
+    double score, utility;
+    int id;
+  };
+  std::vector<Candidate> candidates;
   for (const GraphNode& n : irm_.nodes()) {
     if (!n.alive || n.kind != NodeKind::kFrontier || !std::isfinite(paths.cost[n.id])) continue;
     if (forced >= 0 && n.id != forced) continue;
     if (forced < 0 && !hfe && sim::Norm(n.p - r) < config_.global.min_distance_m) continue;
+    if (Blacklisted(n.p, now_s_)) continue;
     const double length = paths.length[n.id];
-    // Eq. 2 with the reward collected at the frontier, t = length / step; HFE's one-step
-    // look-ahead scores gain per metre instead.
     const double utility = n.gain_m2 * std::pow(config_.global.discount, length / config_.global.step_m);
     double score = hfe ? n.gain_m2 / (length + 1.0) : utility;
     if (n.id == global_frontier_) score *= 1.0 + config_.exec.keep_margin;  // hysteresis, as for local plans
-    if (score > best_score) {
-      best_score = score;
-      e.frontier = n.id;
-      e.utility = utility;
-      e.risk = paths.risk[n.id];
-      e.goal = n.p;
+    candidates.push_back({score, utility, n.id});
+  }
+  std::stable_sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+  PolicyEval e;
+  for (std::size_t c = 0; c < candidates.size() && c < 3; ++c) {
+    const int f = candidates[c].id;
+    std::vector<sim::Vec2> route = irm_.PathTo(paths, r, f);
+    route.erase(route.begin());  // the robot itself
+    PolicyEval trial;
+    trial.frontier = f;
+    trial.utility = candidates[c].utility;
+    trial.goal = irm_.nodes()[f].p;
+    const bool in_window = costs.grid().Contains(costs.grid().CellX(trial.goal.x), costs.grid().CellY(trial.goal.y));
+    if (in_window) {
+      // A frontier in view must be reachable itself; the graph's straight edges may pass where
+      // the robot cannot.
+      trial.found = PlanTo(state, costs, {trial.goal}, trial, 0.0);
+    } else {
+      // Beyond the window: x_A* to the farthest route node A* reaches, the graph's risk beyond it
+      // added to J.
+      for (int i = static_cast<int>(route.size()) - 1; i >= 0 && !trial.found; --i) {
+        if (costs.BlockedAt(route[static_cast<std::size_t>(i)])) continue;
+        int id = f;
+        for (int k = static_cast<int>(route.size()) - 1; k > i && id >= 0; --k) id = paths.parent[id];
+        const double beyond = id >= 0 ? paths.risk[f] - paths.risk[id] : paths.risk[f];
+        trial.found = PlanTo(state, costs, {route[static_cast<std::size_t>(i)]}, trial, beyond);
+        if (static_cast<int>(route.size()) - i > 4) break;  // at most a few attempts
+      }
     }
+    if (trial.found) {
+      trial.route = route;
+      return trial;
+    }
+    if (in_window) blacklist_.emplace_back(trial.goal, now_s_ + config_.exec.blacklist_s / 2);  // unreachable for now
+    if (c == 0) e = trial;  // report the best candidate even if it failed
   }
-  if (e.frontier < 0) return e;
-  std::vector<sim::Vec2> route = irm_.PathTo(paths, r, e.frontier);
-  route.erase(route.begin());  // the robot itself
-  // PlanTo reaches the farthest route node it can within the window; the graph risk of the rest
-  // of the route is added to J. Try from the far end, as PlanTo does, to know which node it took.
-  for (int i = static_cast<int>(route.size()) - 1; i >= 0 && !e.found; --i) {
-    std::vector<sim::Vec2> upto(route.begin(), route.begin() + i + 1);
-    if (costs.BlockedAt(upto.back())) continue;
-    // Graph risk beyond node i: the frontier's risk minus the risk to node i along the route.
-    int id = e.frontier;
-    for (int k = static_cast<int>(route.size()) - 1; k > i && id >= 0; --k) id = paths.parent[id];
-    const double beyond = id >= 0 ? paths.risk[e.frontier] - paths.risk[id] : paths.risk[e.frontier];
-    e.found = PlanTo(state, costs, {upto.back()}, e, beyond);
-    if (static_cast<int>(route.size()) - i > 4) break;  // at most a few attempts
-  }
-  if (e.found) e.route = route;
   return e;
 }
 
@@ -255,7 +274,7 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
   };
   if (kind == "mldm") {
     d.local = EvaluateLocal(state, costs);
-    const auto paths = irm_.ShortestPaths(map_, r, config_.global.risk_weight, config_.global_irm);
+    const auto paths = irm_.ShortestPaths(map_, r, config_.global.risk_weight, config_.global_irm, costs, Dijkstra(costs, r));
     d.global = EvaluateGlobal(state, costs, paths, -1);
     local_history_.emplace_back(now, d.local.found);
     global_history_.emplace_back(now, d.global.found);
@@ -279,10 +298,11 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
     }
   } else if (kind == "hcp" || kind == "hfe") {
     const double reach = kind == "hcp" ? config_.hcp.reach_m : config_.hfe.reach_m;
-    const auto paths = irm_.ShortestPaths(map_, r, config_.global.risk_weight, config_.global_irm);
+    const auto paths = irm_.ShortestPaths(map_, r, config_.global.risk_weight, config_.global_irm, costs, Dijkstra(costs, r));
     if (committed_frontier_ >= 0) {
       const auto& nodes = irm_.nodes();
       const bool alive = committed_frontier_ < static_cast<int>(nodes.size()) && nodes[committed_frontier_].alive;
+      if (alive) committed_goal_ = nodes[committed_frontier_].p;  // frontiers recede as they are approached
       if (alive && sim::Norm(committed_goal_ - r) > reach) {
         d.global = EvaluateGlobal(state, costs, paths, committed_frontier_);
         if (d.global.found) {
@@ -476,8 +496,14 @@ sim::VelocityCommand Planner::Track(const sim::World& world, const sim::EpisodeS
     next_cycle_s_ = std::min(next_cycle_s_, now + 0.2);  // the plan ran into something: replan soon
     if (guarded_since_s_ < 0.0) guarded_since_s_ = now;
     if (now - guarded_since_s_ >= config_.exec.blocked_time_s) {
-      // The plan cannot be followed: give up its goal for a while.
-      blacklist_.emplace_back(goal_, now + config_.exec.blacklist_s);
+      // The plan cannot be followed: plan afresh, and after three such failures toward the
+      // same goal give that goal up for a while.
+      blocked_count_ = sim::Norm(goal_ - blocked_goal_) < config_.exec.blacklist_radius_m ? blocked_count_ + 1 : 1;
+      blocked_goal_ = goal_;
+      if (blocked_count_ >= 3) {
+        blacklist_.emplace_back(goal_, now + config_.exec.blacklist_s);
+        blocked_count_ = 0;
+      }
       path_.clear();
       local_plan_.clear();
       guarded_since_s_ = -1.0;

@@ -178,6 +178,8 @@ class Planner final : public Controller {
   double guarded_since_s_ = -1.0;
   double now_s_ = 0.0;             // time of the current cycle  // the safety layer has been overriding the plan since then
   sim::Vec2 goal_;                 // the end of the current plan
+  sim::Vec2 blocked_goal_;         // the goal of the last plan the safety layer stopped
+  int blocked_count_ = 0;
   std::vector<std::pair<sim::Vec2, double>> blacklist_;  // goals that failed, until a time
   bool Blacklisted(sim::Vec2 p, double now) const;
 };
