@@ -14,7 +14,7 @@
 namespace mldm::planner {
 
 struct CostParams {
-  double hard_clearance_m = 0.7;    // centre closer than this to an occupied cell's centre: blocked
+  double hard_clearance_m = 0.55;   // centre closer than this to an occupied cell's centre: blocked
   double soft_clearance_m = 1.2;    // closer than this: penalized
   double clearance_weight = 1.5;    // penalty at the hard limit, falling linearly to 0 at the soft one
   double risk_weight = 4.0;         // cost multiplier per unit of CVaR risk

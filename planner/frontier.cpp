@@ -8,12 +8,12 @@ namespace mldm::planner {
 namespace {
 
 bool IsFrontierCell(const RobotMap& map, int x, int y) {
-  if (map.State(x, y) != CellState::kFree) return false;
+  if (map.State(x, y) != CellState::kFree || !map.Seen(x, y)) return false;
   const sim::GridSpec& g = map.grid();
   constexpr int kDx[4] = {1, -1, 0, 0}, kDy[4] = {0, 0, 1, -1};
   for (int k = 0; k < 4; ++k) {
     const int nx = x + kDx[k], ny = y + kDy[k];
-    if (g.Contains(nx, ny) && map.State(nx, ny) == CellState::kUnknown) return true;
+    if (g.Contains(nx, ny) && !map.Seen(nx, ny) && map.State(nx, ny) != CellState::kOccupied) return true;
   }
   return false;
 }
@@ -27,7 +27,7 @@ double UnknownArea(const RobotMap& map, sim::Vec2 p, double radius_m) {
     for (int x = cx - r; x <= cx + r; ++x) {
       if (!g.Contains(x, y)) continue;
       const sim::Vec2 c = g.Center(x, y);
-      if (sim::Norm(c - p) <= radius_m && map.State(x, y) == CellState::kUnknown) ++unknown;
+      if (sim::Norm(c - p) <= radius_m && !map.Seen(x, y) && map.State(x, y) != CellState::kOccupied) ++unknown;
     }
   return unknown * g.CellArea();
 }

@@ -1,6 +1,9 @@
-// Frontiers: where known free space meets unknown space in the robot's map. Frontier cells are
-// free cells with an unknown 4-neighbour; 8-connected frontier cells form clusters, and each
-// cluster becomes a frontier with a goal (the cluster cell nearest its centroid) and a size.
+// Frontiers: where the area the robot has covered meets area it has not. The task is coverage
+// (the paper's metric), and the LiDAR maps far beyond the coverage radius, so a frontier is the
+// edge of the covered region, not only of the known map: a frontier cell is a covered free cell
+// with a 4-neighbour that is neither covered nor occupied (free but not yet covered, or unknown).
+// 8-connected frontier cells form clusters; each becomes a frontier with a goal (the cluster cell
+// nearest its centroid) and an expected gain.
 #pragma once
 
 #include <vector>
@@ -13,7 +16,7 @@ struct Frontier {
   sim::Vec2 goal;      // a frontier cell of the cluster, nearest its centroid
   sim::Vec2 centroid;
   int cells = 0;       // frontier cells in the cluster
-  double unknown_m2 = 0.0;  // unknown area within the gain radius of the goal: the expected gain
+  double unknown_m2 = 0.0;  // uncovered, unoccupied area within the gain radius of the goal: the expected gain
 };
 
 struct FrontierParams {

@@ -47,8 +47,8 @@ std::size_t GlobalIrm::alive_frontiers() const {
 
 std::vector<GraphUpdate> GlobalIrm::ComputeUpdates(const RobotMap& map, const sim::TerrainBelief& terrain,
                                                    const sim::TerrainSensorParams& sensor, sim::Vec2 robot,
-                                                   const std::vector<Frontier>& frontiers,
-                                                   const GlobalIrmParams& p) const {
+                                                   const std::vector<Frontier>& frontiers, const GlobalIrmParams& p,
+                                                   const CostGrid* costs, const GridDistances* distances) const {
   std::vector<GraphUpdate> out;
   int next_id = static_cast<int>(nodes_.size());
   auto edge_to = [&](int a_id, sim::Vec2 a, int b_id, sim::Vec2 b) {
@@ -61,6 +61,14 @@ std::vector<GraphUpdate> GlobalIrm::ComputeUpdates(const RobotMap& map, const si
       if ((edges_[ei].a == a && edges_[ei].b == b) || (edges_[ei].a == b && edges_[ei].b == a)) return true;
     return false;
   };
+  // Grid path length from the robot to q, when q is in the window and reachable.
+  auto grid_length = [&](sim::Vec2 q) -> double {
+    if (!costs || !distances) return INFINITY;
+    const sim::GridSpec& g = costs->grid();
+    const int x = g.CellX(q.x), y = g.CellY(q.y);
+    if (!g.Contains(x, y)) return INFINITY;
+    return distances->length[g.Index(x, y)];
+  };
 
   // Breadcrumbs: one wherever the robot is farther than the spacing from all of them.
   bool near = false;
@@ -69,16 +77,32 @@ std::vector<GraphUpdate> GlobalIrm::ComputeUpdates(const RobotMap& map, const si
   std::vector<std::pair<int, sim::Vec2>> crumbs;  // alive breadcrumbs, existing and new
   for (const auto& n : nodes_)
     if (n.alive && n.kind == NodeKind::kBreadcrumb) crumbs.emplace_back(n.id, n.p);
+  int robot_crumb = -1;  // the breadcrumb the robot stands by
   if (!near) {
     GraphNode n{next_id++, NodeKind::kBreadcrumb, robot, 0.0, true};
     out.push_back({GraphUpdate::Kind::kAddNode, n, {}});
-    for (const auto& [id, q] : crumbs)
-      if (sim::Norm(q - robot) <= p.breadcrumb_link_m && LineFree(map, robot, q, p.line_clearance_m)) edge_to(n.id, robot, id, q);
+    for (const auto& [id, q] : crumbs) {
+      if (sim::Norm(q - robot) <= p.breadcrumb_link_m && LineFree(map, robot, q, p.line_clearance_m)) {
+        edge_to(n.id, robot, id, q);
+      } else if (const double len = grid_length(q); std::isfinite(len) && len <= 2 * p.breadcrumb_link_m) {
+        GraphEdge e{n.id, id, len, LineRisk(terrain, sensor, robot, q, 0.2), true};
+        out.push_back({GraphUpdate::Kind::kAddEdge, {}, e});
+      }
+    }
     crumbs.emplace_back(n.id, robot);
+    robot_crumb = n.id;
+  } else {
+    double best = INFINITY;
+    for (const auto& [id, q] : crumbs)
+      if (const double d = sim::Norm(q - robot); d < best) {
+        best = d;
+        robot_crumb = id;
+      }
   }
 
   // Edges near the robot whose line the map now blocks (a fence come into view, say).
   for (const auto& e : edges_) {
+    if (!e.alive || e.grid) continue;
     const GraphNode& a = nodes_[e.a];
     const GraphNode& b = nodes_[e.b];
     if (!a.alive || !b.alive) continue;
@@ -111,11 +135,36 @@ std::vector<GraphUpdate> GlobalIrm::ComputeUpdates(const RobotMap& map, const si
         n.p = f.goal;
         out.push_back({GraphUpdate::Kind::kUpdateNode, n, {}});
       }
+      // Refresh its grid link to the robot's breadcrumb when the robot can reach it around corners.
+      if (robot_crumb >= 0 && robot_crumb < static_cast<int>(nodes_.size())) {
+        const double len = grid_length(f.goal) + sim::Norm(nodes_[robot_crumb].p - robot);
+        if (std::isfinite(len)) {
+          bool current = false;
+          for (int ei : adjacency_[best]) {
+            const GraphEdge& e = edges_[ei];
+            if (!e.grid) continue;
+            if ((e.a == robot_crumb || e.b == robot_crumb) && std::fabs(e.length_m - len) < 1.0) current = true;
+            else out.push_back({GraphUpdate::Kind::kRemoveEdge, {}, e});
+          }
+          if (!current) {
+            GraphEdge e{robot_crumb, best, len, LineRisk(terrain, sensor, nodes_[robot_crumb].p, f.goal, 0.2), true};
+            out.push_back({GraphUpdate::Kind::kAddEdge, {}, e});
+          }
+        }
+      }
       if (best < static_cast<int>(adjacency_.size()) && !adjacency_[best].empty()) continue;
     } else {
       GraphNode n{next_id++, NodeKind::kFrontier, f.goal, f.unknown_m2, true};
       out.push_back({GraphUpdate::Kind::kAddNode, n, {}});
       id = n.id;
+      if (robot_crumb >= 0) {
+        const sim::Vec2 crumb = robot_crumb < static_cast<int>(nodes_.size()) ? nodes_[robot_crumb].p : robot;
+        const double len = grid_length(f.goal) + sim::Norm(crumb - robot);
+        if (std::isfinite(len)) {
+          GraphEdge e{robot_crumb, id, len, LineRisk(terrain, sensor, crumb, f.goal, 0.2), true};
+          out.push_back({GraphUpdate::Kind::kAddEdge, {}, e});
+        }
+      }
     }
     for (const auto& [cid, q] : crumbs)
       if (sim::Norm(q - pos) <= p.frontier_link_m && !has_edge(id, cid) && LineFree(map, q, pos, p.line_clearance_m))
@@ -166,8 +215,11 @@ void GlobalIrm::Apply(const std::vector<GraphUpdate>& updates) {
           auto& adj = adjacency_[end];
           adj.erase(std::remove_if(adj.begin(), adj.end(),
                                    [&](int ei) {
-                                     const GraphEdge& e = edges_[ei];
-                                     return (e.a == u.edge.a && e.b == u.edge.b) || (e.a == u.edge.b && e.b == u.edge.a);
+                                     GraphEdge& e = edges_[ei];
+                                     const bool match = e.grid == u.edge.grid && ((e.a == u.edge.a && e.b == u.edge.b) ||
+                                                                                  (e.a == u.edge.b && e.b == u.edge.a));
+                                     if (match) e.alive = false;
+                                     return match;
                                    }),
                     adj.end());
         }
@@ -194,6 +246,9 @@ GlobalIrm::Paths GlobalIrm::ShortestPathsFrom(const RobotMap& map, sim::Vec2 fro
   Paths out{std::vector<double>(n, kInf), std::vector<double>(n, kInf), std::vector<double>(n, kInf), std::vector<int>(n, -1)};
   using Entry = std::pair<double, int>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  auto in_window = [&](sim::Vec2 q) {
+    return costs && costs->grid().Contains(costs->grid().CellX(q.x), costs->grid().CellY(q.y));
+  };
   for (const auto& node : nodes_) {
     if (!node.alive) continue;
     if (costs && distances) {
@@ -226,8 +281,11 @@ GlobalIrm::Paths GlobalIrm::ShortestPathsFrom(const RobotMap& map, sim::Vec2 fro
       const GraphEdge& e = edges_[ei];
       const int other = e.a == id ? e.b : e.a;
       if (!nodes_[other].alive) continue;
-      // Lengths from the nodes' current positions: frontier nodes move as frontiers recede.
-      const double length = sim::Norm(nodes_[other].p - nodes_[id].p);
+      if (costs && in_window(nodes_[id].p) && in_window(nodes_[other].p)) continue;  // the grid already decided
+      // Straight edges: lengths from the nodes' current positions (frontier nodes move as
+      // frontiers recede); grid edges: the grid path's length, never shorter than the line.
+      const double line = sim::Norm(nodes_[other].p - nodes_[id].p);
+      const double length = e.grid ? std::max(e.length_m, line) : line;
       const double nc = c + length + risk_weight * e.risk;
       if (nc < out.cost[other] || (nc == out.cost[other] && id < out.parent[other])) {
         out.cost[other] = nc;

@@ -28,6 +28,8 @@ struct GraphEdge {
   int a = -1, b = -1;
   double length_m = 0.0;
   double risk = 0.0;  // rho_ab: perceived risk integrated along the edge (risk x metres)
+  bool grid = false;  // its length is a grid path's (around walls), not a straight line's
+  bool alive = true;
 };
 
 struct GraphUpdate {
@@ -54,9 +56,13 @@ class GlobalIrm {
 
   // The updates that would bring the graph in line with the map, the robot's position and the
   // current frontiers.
+  // With a cost grid and the robot's grid distances, nodes inside the window are also linked to
+  // the robot's breadcrumb along grid paths, so that what the robot can reach around corners is
+  // connected even where no straight line is free.
   std::vector<GraphUpdate> ComputeUpdates(const RobotMap& map, const sim::TerrainBelief& terrain,
                                           const sim::TerrainSensorParams& sensor, sim::Vec2 robot,
-                                          const std::vector<Frontier>& frontiers, const GlobalIrmParams& params) const;
+                                          const std::vector<Frontier>& frontiers, const GlobalIrmParams& params,
+                                          const CostGrid* costs = nullptr, const GridDistances* distances = nullptr) const;
   // Applies updates in order. Node ids are assigned here, in order, so the same updates give
   // the same graph.
   void Apply(const std::vector<GraphUpdate>& updates);

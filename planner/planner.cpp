@@ -262,7 +262,8 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
                                             r + sim::Vec2{half, half});
   const CostGrid& costs = *costs_;
   const auto frontiers = ExtractFrontiers(map_, config_.frontier);
-  irm_.Apply(irm_.ComputeUpdates(map_, state.terrain_belief, sensor, r, frontiers, config_.global_irm));
+  const GridDistances distances = Dijkstra(costs, r);
+  irm_.Apply(irm_.ComputeUpdates(map_, state.terrain_belief, sensor, r, frontiers, config_.global_irm, &costs, &distances));
 
   Decision d;
   d.time_s = now;
@@ -274,7 +275,7 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
   };
   if (kind == "mldm") {
     d.local = EvaluateLocal(state, costs);
-    const auto paths = irm_.ShortestPaths(map_, r, config_.global.risk_weight, config_.global_irm, costs, Dijkstra(costs, r));
+    const auto paths = irm_.ShortestPaths(map_, r, config_.global.risk_weight, config_.global_irm, costs, distances);
     d.global = EvaluateGlobal(state, costs, paths, -1);
     local_history_.emplace_back(now, d.local.found);
     global_history_.emplace_back(now, d.global.found);
@@ -298,7 +299,7 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
     }
   } else if (kind == "hcp" || kind == "hfe") {
     const double reach = kind == "hcp" ? config_.hcp.reach_m : config_.hfe.reach_m;
-    const auto paths = irm_.ShortestPaths(map_, r, config_.global.risk_weight, config_.global_irm, costs, Dijkstra(costs, r));
+    const auto paths = irm_.ShortestPaths(map_, r, config_.global.risk_weight, config_.global_irm, costs, distances);
     if (committed_frontier_ >= 0) {
       const auto& nodes = irm_.nodes();
       const bool alive = committed_frontier_ < static_cast<int>(nodes.size()) && nodes[committed_frontier_].alive;

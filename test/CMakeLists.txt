@@ -9,6 +9,7 @@ add_executable(mldm_tests
   sim/terrain_test.cpp
   sim/world_test.cpp
   planner/astar_test.cpp
+  planner/conformance_test.cpp
   planner/controller_test.cpp
   planner/frontier_test.cpp
   planner/global_irm_test.cpp
