@@ -132,7 +132,7 @@ int Explore(const ExploreArgs& a) {
 }
 
 int Render(const std::string& scenario, const std::string& log_path, const std::string& out, const std::string& title,
-           const std::string& region) {
+           const std::string& region, double at_s) {
   std::optional<sim::EpisodeLog> log;
   sim::ScenarioSpec spec;
   if (!log_path.empty()) {
@@ -146,6 +146,8 @@ int Render(const std::string& scenario, const std::string& log_path, const std::
   const sim::World world(std::move(spec), sim::SimParams{});
   sim::RenderOptions opts;
   opts.title = title;
+  if (!std::isfinite(at_s)) throw sim::InputError("--at", "", std::to_string(at_s), "must be a finite time in seconds");
+  opts.at_s = at_s;
   if (!region.empty()) {
     double v[4];
     char c1, c2, c3, extra;
@@ -205,6 +207,7 @@ int main(int argc, char** argv) {
   explore->add_flag("--json", ex.json, "Print one JSON object");
 
   std::string r_scenario, r_log, r_out, r_title, r_region;
+  double r_at = -1.0;
   auto* render = app.add_subcommand("render", "Draw a scenario, or an episode from its log, to PNG or SVG");
   render->add_option("log", r_log, "An episode log (same as --log)");
   render->add_option("--log", r_log, "An episode log written by explore --log");
@@ -212,6 +215,7 @@ int main(int argc, char** argv) {
   render->add_option("--out,-o", r_out, "Output picture (.png or .svg)")->required();
   render->add_option("--title", r_title, "Title above the map");
   render->add_option("--region", r_region, "Zoom: draw only x0,y0,x1,y1 (metres)");
+  render->add_option("--at", r_at, "Draw the episode up to this time (s), with the planner's decision then");
 
   std::string s_scenario, s_out;
   bool s_json = false;
@@ -237,7 +241,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (explore->parsed()) return Explore(ex);
-    if (render->parsed()) return Render(r_scenario, r_log, r_out, r_title, r_region);
+    if (render->parsed()) return Render(r_scenario, r_log, r_out, r_title, r_region, r_at);
     if (scenario->parsed()) return Scenario(s_scenario, s_out, s_json);
   } catch (const sim::InputError& e) {
     std::cerr << "mldm-ast: " << e.what() << '\n';

@@ -389,8 +389,10 @@ nlohmann::json Points(const std::vector<sim::Vec2>& pts) {
   return a;
 }
 nlohmann::json EvalJson(const PolicyEval& e) {
+  nlohmann::json kino = nlohmann::json::array();
+  for (const auto& q : e.kino.states) kino.push_back({std::round(q.x * 100) / 100, std::round(q.y * 100) / 100});
   return {{"found", e.found}, {"U", e.utility}, {"J", e.risk}, {"D", e.discrepancy}, {"h", e.history}, {"P", e.p_hat},
-          {"goal", {e.goal.x, e.goal.y}}};
+          {"goal", {e.goal.x, e.goal.y}}, {"route", Points(e.route)}, {"astar", Points(e.astar_path)}, {"kino", kino}};
 }
 }  // namespace
 
@@ -469,7 +471,7 @@ sim::VelocityCommand Planner::Track(const sim::World& world, const sim::EpisodeS
   } else {
     stalled_since_s_ = -1.0;
   }
-  if (now < backoff_until_s_) return {-config_.exec.backoff_speed_mps, 0.0};
+  if (now < backoff_until_s_) return Guard(state, {-config_.exec.backoff_speed_mps, 0.0});
 
   if (path_.empty()) return Guard(state, {0.0, config_.exec.recovery_turn_rps});  // look around for a way
   if (sim::Norm(path_.back() - pose.position()) < config_.exec.goal_reach_m) {

@@ -31,8 +31,11 @@ void TakeScan(const World& world, EpisodeState& s, bool observe_terrain) {
   if (observe_terrain) s.terrain_belief.Observe(world, s.robot.pose, truth, s.rng.terrain);
   s.scan.resize(truth.size());
   for (std::size_t i = 0; i < truth.size(); ++i) {
-    const double r = truth[i] + lp.range_noise_m * s.rng.lidar.Normal();
-    s.scan[i] = static_cast<float>(std::clamp(r, 0.0, lp.range_m));
+    // A beam with no return reports exactly the maximum range, as a LiDAR reports "no return";
+    // noise applies to returns only (and never pushes one out to the no-return value).
+    const double noise = lp.range_noise_m * s.rng.lidar.Normal();
+    s.scan[i] = truth[i] >= lp.range_m ? static_cast<float>(lp.range_m)
+                                       : static_cast<float>(std::clamp(truth[i] + noise, 0.0, lp.range_m * (1.0 - 1e-6)));
   }
   s.scan_tick = s.tick;
 }

@@ -58,7 +58,8 @@ struct EpisodeState {
   RobotState robot;
   Pose2 estimated_pose;
   OdometryReading odometry;
-  // Latest LiDAR scan as measured (noisy), beam i at estimated heading + World::BeamAngle(i, n).
+  // Latest LiDAR scan as measured (noisy), beam i at heading + World::BeamAngle(i, n); a beam
+  // with no return within range reads exactly lidar.range_m.
   std::vector<float> scan;
   std::int64_t scan_tick = -1;
   CoverageMap coverage;

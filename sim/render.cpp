@@ -228,6 +228,50 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
         cairo_stroke(cr);
       }
     }
+    // At a moment: that decision's plans. Local policy route and x_A* in cyan, global in orange,
+    // x_kino of each as dots.
+    if (log && options.at_s >= 0.0) {
+      const nlohmann::json* at = nullptr;
+      for (const auto& rec : log->extra)
+        if (rec.value("type", "") == "decision" && rec.contains("t") && rec["t"].is_number() && rec["t"].get<double>() <= options.at_s)
+          at = &rec;
+      if (at) {
+        for (const char* which : {"local", "global"}) {
+          if (!at->contains(which) || !(*at)[which].is_object()) continue;
+          const auto& e = (*at)[which];
+          const Rgb color = std::string(which) == "local" ? kLocalPolicy : kGlobalPolicy;
+          auto points = [&](const char* key) {
+            std::vector<Vec2> pts;
+            if (e.contains(key) && e[key].is_array())
+              for (const auto& p : e[key])
+                if (p.is_array() && p.size() == 2 && p[0].is_number() && p[1].is_number()) pts.push_back({p[0].get<double>(), p[1].get<double>()});
+            return pts;
+          };
+          const auto route = points("route"), astar = points("astar"), kino = points("kino");
+          const double route_dash[] = {4.0 * px, 3.0 * px};
+          if (route.size() > 1) {
+            cairo_set_dash(cr, route_dash, 2, 0);
+            SetColor(cr, color, 0.8);
+            cairo_set_line_width(cr, 2.0 * px);
+            TracePoints(cr, route, false);
+            cairo_stroke(cr);
+            cairo_set_dash(cr, nullptr, 0, 0);
+          }
+          if (astar.size() > 1) {
+            SetColor(cr, color);
+            cairo_set_line_width(cr, 3.5 * px);
+            TracePoints(cr, astar, false);
+            cairo_stroke(cr);
+          }
+          for (const Vec2 q : kino) {
+            cairo_new_sub_path(cr);
+            cairo_arc(cr, q.x, q.y, 3.0 * px, 0, 2 * std::numbers::pi);
+            SetColor(cr, kAstar);
+            cairo_fill(cr);
+          }
+        }
+      }
+    }
     if (log && !log->samples.empty()) {
       // The path, coloured by the policy active at each moment when the log has decisions.
       std::vector<std::pair<double, std::string>> decisions;
@@ -238,7 +282,10 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
       cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
       cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
       std::size_t di = 0;
-      for (std::size_t i = 1; i < log->samples.size(); ++i) {
+      std::size_t last = log->samples.size() - 1;
+      if (options.at_s >= 0.0)
+        while (last > 0 && log->samples[last].time_s > options.at_s) --last;
+      for (std::size_t i = 1; i <= last; ++i) {
         const auto& a = log->samples[i - 1];
         const auto& b = log->samples[i];
         while (di + 1 < decisions.size() && decisions[di + 1].first <= a.time_s) ++di;
@@ -252,8 +299,8 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
         cairo_line_to(cr, b.truth.x, b.truth.y);
         cairo_stroke(cr);
       }
-      // The robot's footprint where the episode ended.
-      const Pose2 end = log->samples.back().truth;
+      // The robot's footprint where the episode ended (or at the moment drawn).
+      const Pose2 end = log->samples[last].truth;
       const OrientedBox box = world.Footprint(end);
       SetColor(cr, kPath);
       TracePoints(cr, box.Corners(), true);

@@ -13,6 +13,8 @@ struct RenderOptions {
   std::string title;       // drawn above the map; empty: the scenario name
   // Draw only this part of the world (a zoom); empty (lo == hi): the whole world.
   Vec2 region_lo, region_hi;
+  // When set (>= 0), draw the episode up to this time only, with the planner's decision then.
+  double at_s = -1.0;
 };
 
 // Draws the scenario (free space, terrain risk heat map, lethal drop-offs, walls, obstacles,
