@@ -224,6 +224,10 @@ int main(int argc, char** argv) {
   scenario->add_option("--out,-o", s_out, "Write the expanded scenario (mldm-ast/scenario@1) here");
   scenario->add_flag("--json", s_json, "Print one JSON line");
 
+  bool c_markdown = false;
+  auto* config_cmd = app.add_subcommand("config", "Print every parameter with its default: a configuration file to start from");
+  config_cmd->add_flag("--markdown", c_markdown, "Print the parameter table of docs/CONFIG.md instead");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -243,6 +247,17 @@ int main(int argc, char** argv) {
     if (explore->parsed()) return Explore(ex);
     if (render->parsed()) return Render(r_scenario, r_log, r_out, r_title, r_region, r_at);
     if (scenario->parsed()) return Scenario(s_scenario, s_out, s_json);
+    if (config_cmd->parsed()) {
+      Configuration defaults;
+      if (c_markdown) {
+        std::cout << defaults.registry.MarkdownTable();
+      } else {
+        nlohmann::json doc = defaults.registry.ToJson();
+        doc["format"] = kConfigFormat;
+        std::cout << doc.dump(2) << '\n';
+      }
+      return 0;
+    }
   } catch (const sim::InputError& e) {
     std::cerr << "mldm-ast: " << e.what() << '\n';
     return 2;

@@ -22,11 +22,12 @@ target_compile_definitions(mldm_tests PRIVATE MLDM_SOURCE_DIR="${PROJECT_SOURCE_
 gtest_discover_tests(mldm_tests DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.docs_config COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/docs_config_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.explore_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/explore_render_test.sh $<TARGET_FILE:mldm-ast>)
 
 if(MLDM_SANITIZE)
   # Applies to the tests discovered above at ctest time, and to the command-line tests.
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/sanitizer_env.cmake)
-  set_tests_properties(cli.bad_input cli.explore_render PROPERTIES
+  set_tests_properties(cli.bad_input cli.explore_render cli.docs_config PROPERTIES
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 endif()

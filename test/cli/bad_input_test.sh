@@ -32,6 +32,9 @@ printf '{"format": "mldm-ast/scenario@1", "generator": {"family": "maze", "param
 printf '{"format": "mldm-ast/scenario@1", "bounds": {"min": [0, 0], "max": [10, 10]}, "start": {"x": 5, "y": 5}, "rocks": []}' >"$tmp/unknown.json"
 printf '{"format": "mldm-ast/scenario@1", "bounds": {"min": [0, 0], "max": [10, 10]}, "start": {"x": 5, "y": 5, "theta": NaN}}' >"$tmp/nan.json"
 printf 'not a log\n' >"$tmp/bad.log"
+printf '{"format": "mldm-ast/config@1", "planner": {"mldm": {"j_mux": 3}}}' >"$tmp/cfg-unknown.json"
+printf '{"format": "mldm-ast/config@1", "planner": {"kino": {"steps": "eight"}}}' >"$tmp/cfg-type.json"
+printf '{"planner": {}}' >"$tmp/cfg-noformat.json"
 
 expect_error "missing file" "$tmp/none.json" -- explore --scenario "$tmp/none.json" --log "$tmp/out.log"
 expect_error "malformed JSON" "malformed JSON" -- explore --scenario "$tmp/malformed.json" --log "$tmp/out.log"
@@ -49,9 +52,19 @@ expect_error "unknown scenario seed" "maze:x" -- explore --scenario maze:x --log
 expect_error "bad log" "$tmp/bad.log" -- render "$tmp/bad.log" --out "$tmp/out.png"
 expect_error "bad picture type" "--out" -- render --scenario maze --out "$tmp/out.gif"
 expect_error "no subcommand" "subcommand" --
+expect_error "unknown planner" "--planner" -- explore --scenario maze --planner rrt --log "$tmp/out.log"
+expect_error "unknown --set key" "planner.mldm.j_mux" -- explore --scenario maze --set planner.mldm.j_mux=3 --log "$tmp/out.log"
+expect_error "out-of-range --set" "planner.local.discount' = 2" -- explore --scenario maze --set planner.local.discount=2 --log "$tmp/out.log"
+expect_error "NaN --set" "planner.mldm.j_max" -- explore --scenario maze --set planner.mldm.j_max=nan --log "$tmp/out.log"
+expect_error "malformed --set" "expected key=value" -- explore --scenario maze --set planner.mldm.j_max --log "$tmp/out.log"
+expect_error "missing config" "$tmp/none-cfg.json" -- explore --scenario maze --config "$tmp/none-cfg.json" --log "$tmp/out.log"
+expect_error "config unknown key" "field 'planner.mldm.j_mux'" -- explore --scenario maze --config "$tmp/cfg-unknown.json" --log "$tmp/out.log"
+expect_error "config wrong type" "field 'planner.kino.steps' = \"eight\"" -- explore --scenario maze --config "$tmp/cfg-type.json" --log "$tmp/out.log"
+expect_error "config without format" "field 'format'" -- explore --scenario maze --config "$tmp/cfg-noformat.json" --log "$tmp/out.log"
+expect_error "bad region" "--region" -- render --scenario maze --region 5,5,1,1 --out "$tmp/out.png"
 
 # --help works everywhere and exits 0.
-for sub in "" explore render scenario; do
+for sub in "" explore render scenario config; do
   if ! "$bin" $sub --help >/dev/null 2>&1; then echo "FAIL $sub --help"; fail=$((fail + 1)); else passed=$((passed + 1)); fi
 done
 
