@@ -28,7 +28,8 @@ configure: deps
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
-# The main job on built-in defaults: explore the maze for 20 simulated minutes and draw it.
+# The main job on built-in defaults: explore the maze with the MLDM planner for 20 simulated
+# minutes and draw it (until the stress tester exists).
 run: build
 	@mkdir -p $(RUN_OUT)
 	$(BUILD)/app/mldm-ast explore --scenario maze --seed 1 --minutes 20 --log $(RUN_OUT)/maze.log.jsonl
