@@ -19,6 +19,13 @@ namespace mldm::sim {
 
 namespace {
 
+// n sizes drawn uniformly from [lo, hi): the column widths and row heights of a grid world.
+std::vector<double> UniformSizes(Rng& rng, int n, double lo, double hi) {
+  std::vector<double> sizes(static_cast<std::size_t>(n));
+  for (double& v : sizes) v = rng.Uniform(lo, hi);
+  return sizes;
+}
+
 constexpr double kPi = std::numbers::pi;
 constexpr double kTerrainResolution_m = 0.5;
 // A drop-off is a large height discontinuity, which the terrain model reads as a 2 m step.
@@ -177,9 +184,8 @@ ScenarioSpec GenerateSubway(const GeneratorSpec& gen, const std::string& file) {
                         "room_min_m must be at least twice chamfer_max_m");
 
   Rng rng(gen.seed, "subway");
-  std::vector<double> widths(cols), heights(rows);
-  for (double& w : widths) w = rng.Uniform(room_min_m, room_max_m);
-  for (double& h : heights) h = rng.Uniform(room_min_m, room_max_m);
+  const std::vector<double> widths = UniformSizes(rng, cols, room_min_m, room_max_m);
+  const std::vector<double> heights = UniformSizes(rng, rows, room_min_m, room_max_m);
   const WallGrid grid(wall_m, widths, heights);
 
   // vertical_doors[i][r]: doorway through vertical wall line i within row r;
@@ -288,9 +294,8 @@ ScenarioSpec GenerateMaze(const GeneratorSpec& gen, const std::string& file) {
                         "width_min_m must not exceed width_max_m");
 
   Rng rng(gen.seed, "maze");
-  std::vector<double> widths(cols), heights(rows);
-  for (double& w : widths) w = rng.Uniform(width_min_m, width_max_m);
-  for (double& h : heights) h = rng.Uniform(width_min_m, width_max_m);
+  const std::vector<double> widths = UniformSizes(rng, cols, width_min_m, width_max_m);
+  const std::vector<double> heights = UniformSizes(rng, rows, width_min_m, width_max_m);
   const WallGrid grid(wall_m, widths, heights);
   auto cell_of = [cols](int r, int c) { return r * cols + c; };
 
