@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include <numbers>
+
+#include "sim/fast_math.h"
 #include "sim/world.h"
 
 namespace mldm::planner {
@@ -44,16 +47,6 @@ void RobotMap::Add(int ix, int iy, int delta) {
   if (known != was_known) known_count_ += known ? 1 : static_cast<std::size_t>(-1);
 }
 
-// A cell counts as seen (covered, as the robot believes) when its centre is within the
-// coverage radius of a pose that a beam reached it from.
-void RobotMap::MarkSeen(int ix, int iy, const sim::Pose2& pose, double radius2) {
-  if (seen_.Get(ix, iy)) return;
-  const sim::Vec2 d = grid_.Center(ix, iy) - pose.position();
-  if (sim::Dot(d, d) > radius2) return;
-  seen_.Mutable(ix, iy) = 1;
-  ++seen_count_;
-}
-
 void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan, double lidar_range_m) {
   const int n = static_cast<int>(scan.size());
   const double res = grid_.resolution_m;
@@ -86,13 +79,10 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
     double t_max_x = dir.x != 0 ? ((grid_.origin.x + (ix + (dir.x > 0)) * res) - pose.x) / dir.x : INFINITY;
     double t_max_y = dir.y != 0 ? ((grid_.origin.y + (iy + (dir.y > 0)) * res) - pose.y) / dir.y : INFINITY;
     const double t_dx = dir.x != 0 ? res / std::fabs(dir.x) : INFINITY, t_dy = dir.y != 0 ? res / std::fabs(dir.y) : INFINITY;
-    double t = 0.0;
     while (grid_.Contains(ix, iy)) {
       const double t_next = std::min(t_max_x, t_max_y);
       if (t_next >= trace) break;  // the return (or the trace limit) lies in this cell
       if (!is_hit(ix, iy)) Add(ix, iy, params_.miss_logodds);
-      if (t <= params_.coverage_radius_m) MarkSeen(ix, iy, pose, cover2);
-      t = t_next;
       if (t_max_x < t_max_y) {
         ix += step_x;
         t_max_x += t_dx;
@@ -109,8 +99,26 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
       if (grid_.Contains(hx, hy)) Add(hx, hy, params_.hit_logodds);
     }
     if ((ix != hx || iy != hy) && range > trace && !is_hit(ix, iy)) Add(ix, iy, params_.miss_logodds);
-    if (t <= params_.coverage_radius_m) MarkSeen(ix, iy, pose, cover2);
   }
+  // Believed coverage, by the definition of the metric itself (sim/coverage.h) applied to what
+  // the robot has: a cell is covered once its centre lies within the coverage radius of the
+  // estimated pose and no farther than the measured range of the beam nearest its bearing.
+  const double radius = params_.coverage_radius_m;
+  const int x0 = std::max(0, grid_.CellX(pose.x - radius)), x1 = std::min(grid_.nx - 1, grid_.CellX(pose.x + radius));
+  const int y0 = std::max(0, grid_.CellY(pose.y - radius)), y1 = std::min(grid_.ny - 1, grid_.CellY(pose.y + radius));
+  const double beams_per_rad = n / (2.0 * std::numbers::pi);
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      if (seen_.Get(x, y)) continue;
+      const sim::Vec2 d = grid_.Center(x, y) - pose.position();
+      const double d2 = sim::Dot(d, d);
+      if (d2 > cover2) continue;
+      int beam = static_cast<int>(std::lround((sim::FastAtan2(d.y, d.x) - pose.theta + std::numbers::pi) * beams_per_rad)) % n;
+      if (beam < 0) beam += n;
+      if (std::sqrt(d2) > scan[static_cast<std::size_t>(beam)]) continue;
+      seen_.Mutable(x, y) = 1;
+      ++seen_count_;
+    }
 }
 
 }  // namespace mldm::planner

@@ -1,5 +1,6 @@
 // The robot's own map, built only from what it senses, in its estimated frame: occupancy by
-// log-odds from LiDAR ray tracing, and the area it believes it has covered. Localization
+// log-odds from LiDAR ray tracing, and the area it believes it has covered (the coverage
+// metric's definition applied to its own scan and pose estimate). Localization
 // error therefore shows up in the map, as it would on a real robot.
 #pragma once
 
@@ -48,7 +49,6 @@ class RobotMap {
 
  private:
   void Add(int ix, int iy, int delta);
-  void MarkSeen(int ix, int iy, const sim::Pose2& pose, double radius2);
 
   sim::GridSpec grid_;
   MapParams params_;
