@@ -18,6 +18,19 @@ bool IsFrontierCell(const RobotMap& map, int x, int y) {
   return false;
 }
 
+// True when the straight line between cell centres a and b crosses no occupied cell.
+bool InView(const RobotMap& map, int ax, int ay, int bx, int by) {
+  const int n = std::max(std::abs(bx - ax), std::abs(by - ay));
+  for (int k = 1; k < n; ++k) {
+    const int x = ax + static_cast<int>(std::lround(static_cast<double>(bx - ax) * k / n));
+    const int y = ay + static_cast<int>(std::lround(static_cast<double>(by - ay) * k / n));
+    if (map.State(x, y) == CellState::kOccupied) return false;
+  }
+  return true;
+}
+
+// Uncovered, unoccupied area within the radius of p and in view of it: what the robot could
+// cover from there. Without the view test, the unknown inside and behind walls would count.
 double UnknownArea(const RobotMap& map, sim::Vec2 p, double radius_m) {
   const sim::GridSpec& g = map.grid();
   const int r = static_cast<int>(std::ceil(radius_m / g.resolution_m));
@@ -27,7 +40,8 @@ double UnknownArea(const RobotMap& map, sim::Vec2 p, double radius_m) {
     for (int x = cx - r; x <= cx + r; ++x) {
       if (!g.Contains(x, y)) continue;
       const sim::Vec2 c = g.Center(x, y);
-      if (sim::Norm(c - p) <= radius_m && !map.Seen(x, y) && map.State(x, y) != CellState::kOccupied) ++unknown;
+      if (sim::Norm(c - p) > radius_m || map.Seen(x, y) || map.State(x, y) == CellState::kOccupied) continue;
+      if (InView(map, cx, cy, x, y)) ++unknown;
     }
   return unknown * g.CellArea();
 }

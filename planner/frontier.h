@@ -16,7 +16,7 @@ struct Frontier {
   sim::Vec2 goal;      // a frontier cell of the cluster, nearest its centroid
   sim::Vec2 centroid;
   int cells = 0;       // frontier cells in the cluster
-  double unknown_m2 = 0.0;  // uncovered, unoccupied area within the gain radius of the goal: the expected gain
+  double unknown_m2 = 0.0;  // uncovered, unoccupied area within the gain radius of the goal and in its view: the expected gain
 };
 
 struct FrontierParams {
