@@ -281,7 +281,9 @@ GlobalIrm::Paths GlobalIrm::ShortestPathsFrom(const RobotMap& map, sim::Vec2 fro
       const GraphEdge& e = edges_[ei];
       const int other = e.a == id ? e.b : e.a;
       if (!nodes_[other].alive) continue;
-      if (costs && in_window(nodes_[id].p) && in_window(nodes_[other].p)) continue;  // the grid already decided
+      // Inside the window the grid decides reachability: straight edges there are not trusted,
+      // grid edges are (they were measured along grid paths, which may leave the window).
+      if (costs && !e.grid && in_window(nodes_[id].p) && in_window(nodes_[other].p)) continue;
       // Straight edges: lengths from the nodes' current positions (frontier nodes move as
       // frontiers recede); grid edges: the grid path's length, never shorter than the line.
       const double line = sim::Norm(nodes_[other].p - nodes_[id].p);

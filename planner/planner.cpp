@@ -209,21 +209,16 @@ PolicyEval Planner::EvaluateGlobal(const sim::EpisodeState& state, const CostGri
     trial.utility = candidates[c].utility;
     trial.goal = irm_.nodes()[f].p;
     const bool in_window = costs.grid().Contains(costs.grid().CellX(trial.goal.x), costs.grid().CellY(trial.goal.y));
-    if (in_window) {
-      // A frontier in view must be reachable itself; the graph's straight edges may pass where
-      // the robot cannot.
-      trial.found = PlanTo(state, costs, {trial.goal}, trial, 0.0);
-    } else {
-      // Beyond the window: x_A* to the farthest route node A* reaches, the graph's risk beyond it
-      // added to J.
-      for (int i = static_cast<int>(route.size()) - 1; i >= 0 && !trial.found; --i) {
-        if (costs.BlockedAt(route[static_cast<std::size_t>(i)])) continue;
-        int id = f;
-        for (int k = static_cast<int>(route.size()) - 1; k > i && id >= 0; --k) id = paths.parent[id];
-        const double beyond = id >= 0 ? paths.risk[f] - paths.risk[id] : paths.risk[f];
-        trial.found = PlanTo(state, costs, {route[static_cast<std::size_t>(i)]}, trial, beyond);
-        if (static_cast<int>(route.size()) - i > 4) break;  // at most a few attempts
-      }
+    // A frontier in view is planned to directly; when A* cannot reach it inside the window (the
+    // way round leaves the window), or it lies beyond, x_A* goes to the farthest node of the
+    // graph route that A* reaches, the graph's risk beyond it added to J.
+    if (in_window) trial.found = PlanTo(state, costs, {trial.goal}, trial, 0.0);
+    for (int i = static_cast<int>(route.size()) - 2; i >= 0 && !trial.found; --i) {
+      int id = f;
+      for (int k = static_cast<int>(route.size()) - 1; k > i && id >= 0; --k) id = paths.parent[id];
+      const double beyond = id >= 0 ? paths.risk[f] - paths.risk[id] : paths.risk[f];
+      trial.found = PlanTo(state, costs, {route[static_cast<std::size_t>(i)]}, trial, beyond);
+      if (static_cast<int>(route.size()) - i > 4) break;  // at most a few attempts
     }
     if (trial.found) {
       trial.route = route;
