@@ -26,7 +26,7 @@ struct GlobalPolicyParams {
   double discount = 0.95;       // gamma_g, per step_m of path (Eq. 2)
   double step_m = 2.0;
   double risk_weight = 2.0;     // graph search cost: length + risk_weight * risk
-  double min_distance_m = 4.0;  // frontiers nearer than this are the local policy's
+  double min_distance_m = 0.0;  // frontiers nearer than this are left to the local policy (0: none)
 };
 
 struct MldmParams {
