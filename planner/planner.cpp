@@ -73,6 +73,7 @@ void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
   r.Add(k + "nbv.min_gain_m2", &c.nbv.min_gain_m2, 0, 1000, "below this NBV picks a random viewpoint");
   r.Add(k + "hfe.reach_m", &c.hfe.reach_m, 0.1, 50, "HFE frontier reached within this");
   r.Add(k + "exec.cycle_s", &c.exec.cycle_s, 0.05, 60, "planning period");
+  r.Add(k + "exec.min_cycle_s", &c.exec.min_cycle_s, 0, 60, "shortest time between cycles, even when replanning early");
   r.Add(k + "exec.keep_margin", &c.exec.keep_margin, 0, 10, "a new plan must beat the current one by this share");
   r.Add(k + "exec.window_m", &c.exec.window_m, 8, 200, "cost-grid window around the robot");
   r.Add(k + "exec.goal_reach_m", &c.exec.goal_reach_m, 0.1, 10, "end of x_A* reached within this");
@@ -99,8 +100,11 @@ sim::VelocityCommand Planner::Command(const sim::World& world, const sim::Episod
   if (!state.alive) return {};
   const double now = state.time_s(world);
   bool planned = false;
-  if (now >= next_cycle_s_) {
+  // Cycles come every cycle_s, sooner when a plan ends or is blocked, but never more often than
+  // min_cycle_s: a goal that is reached again at once must not make the planner spin.
+  if (now >= next_cycle_s_ && now - last_cycle_s_ >= config_.exec.min_cycle_s) {
     Cycle(world, state);
+    last_cycle_s_ = now;
     next_cycle_s_ = now + config_.exec.cycle_s;
     planned = true;
   }

@@ -56,6 +56,7 @@ struct HfeParams {
 struct ExecParams {
   double keep_margin = 0.2;    // a new plan replaces the current one only if this much better
   double cycle_s = 1.0;        // planning period
+  double min_cycle_s = 0.5;    // shortest time between cycles, even when replanning early
   double window_m = 32.0;      // side of the cost-grid window around the robot
   double goal_reach_m = 0.7;   // the end of x_A* counts as reached within this
   double safety_margin_m = 0.1;   // the safety layer keeps scan points this far outside the footprint
@@ -156,6 +157,7 @@ class Planner final : public Controller {
   GlobalIrm irm_;
   sim::Rng rng_;
   double next_cycle_s_ = 0.0;
+  double last_cycle_s_ = -1e9;
   int cycles_ = 0;
   PolicyKind active_ = PolicyKind::kNone;
   std::vector<sim::Vec2> path_;  // x_A* being tracked
