@@ -406,7 +406,9 @@ std::vector<nlohmann::json> Planner::LogRecords() const {
   for (const GraphEdge& e : irm_.edges()) {
     const auto& a = irm_.nodes()[e.a];
     const auto& b = irm_.nodes()[e.b];
-    if (a.alive && b.alive) out.push_back({{"type", "overlay"}, {"style", "graph_edge"}, {"points", Points({a.p, b.p})}});
+    // Grid edges run along grid paths, round walls; drawn straight, they are marked as such.
+    if (e.alive && a.alive && b.alive)
+      out.push_back({{"type", "overlay"}, {"style", e.grid ? "graph_edge_grid" : "graph_edge"}, {"points", Points({a.p, b.p})}});
   }
   std::vector<sim::Vec2> crumbs, frontiers;
   for (const auto& n : irm_.nodes())

@@ -221,11 +221,14 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
           }
           continue;
         }
-        const bool edge = style == "graph_edge";
-        SetColor(cr, edge ? kGraphEdge : style == "local_plan" ? kLocalPolicy : kAstar, edge ? 0.7 : 1.0);
+        const bool edge = style == "graph_edge" || style == "graph_edge_grid";
+        SetColor(cr, edge ? kGraphEdge : style == "local_plan" ? kLocalPolicy : kAstar, style == "graph_edge_grid" ? 0.35 : edge ? 0.7 : 1.0);
         cairo_set_line_width(cr, (edge ? 1.0 : 3.0) * px);
+        const double dots[] = {2.0 * px, 3.0 * px};
+        if (style == "graph_edge_grid") cairo_set_dash(cr, dots, 2, 0);  // its real path goes round walls
         TracePoints(cr, pts, false);
         cairo_stroke(cr);
+        cairo_set_dash(cr, nullptr, 0, 0);
       }
     }
     // At a moment: that decision's plans. Local policy route and x_A* in cyan, global in orange,
