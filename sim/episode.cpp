@@ -30,12 +30,22 @@ void TakeScan(const World& world, EpisodeState& s, bool observe_terrain) {
   s.coverage.Update(world, s.robot.pose, truth, world.params().coverage.radius_m);
   if (observe_terrain) s.terrain_belief.Observe(world, s.robot.pose, truth, s.rng.terrain);
   s.scan.resize(truth.size());
+  // Fences return points only at close range (coverage and terrain above saw through them).
+  const bool fences = world.has_fences() && lp.fence_detect_range_m > 0.0 &&
+                      world.beam_directions().size() == truth.size();
+  const double c = std::cos(s.robot.pose.theta), sn = std::sin(s.robot.pose.theta);
   for (std::size_t i = 0; i < truth.size(); ++i) {
+    double range = truth[i];
+    if (fences) {
+      const double near = std::min(static_cast<double>(truth[i]), lp.fence_detect_range_m);
+      const double fence = world.CastRayFences(s.robot.pose.position(), Rotate(world.beam_directions()[i], c, sn), near);
+      if (fence < near) range = fence;
+    }
     // A beam with no return reports exactly the maximum range, as a LiDAR reports "no return";
     // noise applies to returns only (and never pushes one out to the no-return value).
     const double noise = lp.range_noise_m * s.rng.lidar.Normal();
-    s.scan[i] = truth[i] >= lp.range_m ? static_cast<float>(lp.range_m)
-                                       : static_cast<float>(std::clamp(truth[i] + noise, 0.0, lp.range_m * (1.0 - 1e-6)));
+    s.scan[i] = range >= lp.range_m ? static_cast<float>(lp.range_m)
+                                    : static_cast<float>(std::clamp(range + noise, 0.0, lp.range_m * (1.0 - 1e-6)));
   }
   s.scan_tick = s.tick;
 }

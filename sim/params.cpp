@@ -49,6 +49,7 @@ void RegisterSimParams(ConfigRegistry& r, SimParams& p, const std::string& k) {
   r.Add(k + "lidar.beams", &p.lidar.beams, 8, 4096, "beams over 360 degrees");
   r.Add(k + "lidar.rate_hz", &p.lidar.rate_hz, 0.1, 100, "scan rate; must divide tick_hz");
   r.Add(k + "lidar.range_noise_m", &p.lidar.range_noise_m, 0, 5, "range noise standard deviation");
+  r.Add(k + "lidar.fence_detect_range_m", &p.lidar.fence_detect_range_m, 0, 200, "fences return points only this close (0: never)");
   r.Add(k + "terrain_sensor.range_m", &p.terrain_sensor.range_m, 0.5, 100, "terrain sensing range");
   r.Add(k + "terrain_sensor.rate_hz", &p.terrain_sensor.rate_hz, 0.01, 100, "terrain sensing rate; must divide lidar.rate_hz");
   r.Add(k + "terrain_sensor.slope_noise_rad", &p.terrain_sensor.slope_noise_rad, 0, 2, "slope noise at range 0");
@@ -86,6 +87,7 @@ void SimParams::Validate() const {
     throw InputError("params", "lidar.beams", std::to_string(lidar.beams), "must be in [8, 4096]");
   RequirePositive("lidar.rate_hz", lidar.rate_hz);
   RequireNonNegative("lidar.range_noise_m", lidar.range_noise_m);
+  RequireNonNegative("lidar.fence_detect_range_m", lidar.fence_detect_range_m);
   RequirePositive("terrain_sensor.range_m", terrain_sensor.range_m);
   RequirePositive("terrain_sensor.rate_hz", terrain_sensor.rate_hz);
   RequireNonNegative("terrain_sensor.slope_noise_rad", terrain_sensor.slope_noise_rad);

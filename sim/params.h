@@ -25,6 +25,9 @@ struct LidarParams {
   int beams = 360;
   double rate_hz = 5.0;
   double range_noise_m = 0.02;  // standard deviation of each return
+  // Fences are seen through, except this close: a mesh fence returns points only at short
+  // range (0: never). Coverage and terrain sensing still see through them at any range.
+  double fence_detect_range_m = 1.5;
 };
 
 struct TerrainSensorParams {

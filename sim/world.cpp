@@ -64,7 +64,14 @@ World::World(ScenarioSpec scenario, SimParams params) : scenario_(std::move(scen
   for (const auto& s : scenario_.walls) AddShape(s, sight);
   for (const auto& s : scenario_.obstacles) AddShape(s, sight);
   Primitives motion = sight;
-  for (const auto& s : scenario_.fences) AddShape(s, motion);
+  Primitives fence_only;
+  for (const auto& s : scenario_.fences) {
+    AddShape(s, motion);
+    AddShape(s, fence_only);
+  }
+  has_fences_ = !scenario_.fences.empty();
+  if (has_fences_)
+    fences_ = RayGrid(std::move(fence_only.segments), std::move(fence_only.circles), scenario_.bounds_min, scenario_.bounds_max, 2.0);
   // 2 m cells: few primitives per cell in corridors, few cells per 20 m ray (measured, bench/).
   sight_ = RayGrid(std::move(sight.segments), std::move(sight.circles), scenario_.bounds_min, scenario_.bounds_max, 2.0);
   motion_ = RayGrid(std::move(motion.segments), std::move(motion.circles), scenario_.bounds_min, scenario_.bounds_max, 2.0);

@@ -38,6 +38,13 @@ class World {
   void Scan(const Pose2& pose, double max_range, std::span<float> ranges) const;
   // Angle of beam i of n relative to the robot heading.
   static double BeamAngle(int i, int n);
+  // The first fence along the ray within max_range (max_range if none): the LiDAR's close-range
+  // view of fences (LidarParams::fence_detect_range_m).
+  double CastRayFences(Vec2 origin, Vec2 unit_dir, double max_range) const {
+    return has_fences_ ? fences_.Cast(origin, unit_dir, max_range) : max_range;
+  }
+  bool has_fences() const { return has_fences_; }
+  const std::vector<Vec2>& beam_directions() const { return beam_dirs_; }
   // True when the straight line a->b crosses motion-blocking geometry (fences included).
   bool MotionBlocked(Vec2 a, Vec2 b) const { return motion_.Blocked(a, b); }
 
@@ -75,6 +82,8 @@ class World {
   GridSpec coverage_grid_;
   RayGrid sight_;   // walls, obstacles, bounds
   RayGrid motion_;  // the same plus fences
+  RayGrid fences_;  // fences alone
+  bool has_fences_ = false;
   // Box2D fixture user data indexes this table: the primitives behind each fixture.
   struct FixturePrimitives {
     std::uint32_t first_segment = 0;

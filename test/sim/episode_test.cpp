@@ -181,3 +181,29 @@ TEST(TerrainSensor, BeliefConvergesAndUnknownIsRisky) {
 
 }  // namespace
 }  // namespace mldm::sim
+
+namespace mldm::sim {
+namespace {
+
+TEST(Lidar, FencesReturnPointsOnlyAtCloseRange) {
+  SimParams quiet;
+  quiet.lidar.range_noise_m = 0.0;
+  const auto near = test::MakeWorld(std::string(R"({"format": "mldm-ast/scenario@1", "bounds": {"min": [0, 0], "max": [30, 20]},
+      "start": {"x": 14, "y": 10}, "fences": [{"chain": [[15, 0], [15, 20]]}]})"), quiet);
+  const auto far = test::MakeWorld(std::string(R"({"format": "mldm-ast/scenario@1", "bounds": {"min": [0, 0], "max": [30, 20]},
+      "start": {"x": 12, "y": 10}, "fences": [{"chain": [[15, 0], [15, 20]]}]})"), quiet);
+  const EpisodeState sn = Reset(*near, 1), sf = Reset(*far, 1);
+  const std::size_t ahead = 180;  // beam angle 0: straight ahead
+  EXPECT_NEAR(sn.scan[ahead], 1.0, 1e-4);   // 1 m from the fence: it returns a point
+  EXPECT_NEAR(sf.scan[ahead], 18.0, 1e-4);  // 3 m away: seen through, the far wall at x = 30
+  // Coverage sees through the fence at any range.
+  EXPECT_TRUE(sn.coverage.Covered(sn.coverage.grid().CellX(17.0), sn.coverage.grid().CellY(10.0)));
+  SimParams blind = quiet;
+  blind.lidar.fence_detect_range_m = 0.0;
+  const auto never = test::MakeWorld(std::string(R"({"format": "mldm-ast/scenario@1", "bounds": {"min": [0, 0], "max": [30, 20]},
+      "start": {"x": 14, "y": 10}, "fences": [{"chain": [[15, 0], [15, 20]]}]})"), blind);
+  EXPECT_NEAR(Reset(*never, 1).scan[ahead], 16.0, 1e-4);
+}
+
+}  // namespace
+}  // namespace mldm::sim
