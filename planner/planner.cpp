@@ -375,7 +375,6 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
   d.chosen = chosen;
   Activate(chosen, chosen == PolicyKind::kGlobal ? d.global : d.local);
   last_ = d;
-  if (sink_) sink_->push_back(d);
   if (recorded_) recorded_->push_back(d);
 }
 

@@ -129,8 +129,6 @@ class Planner final : public Controller {
   int switches_local_to_global() const { return switches_l2g_; }
   int switches_global_to_local() const { return switches_g2l_; }
   int cycles() const { return cycles_; }
-  // When set, every decision is appended here (for logs); not part of the planner's state.
-  void RecordDecisions(std::vector<Decision>* sink) { sink_ = sink; }
   void StartRecording() override;
   // One "decision" record per cycle, and "overlay" records: the final global IRM (edges,
   // breadcrumbs, frontiers) and the last plan (docs/FORMATS.md).
@@ -171,7 +169,6 @@ class Planner final : public Controller {
   bool has_nbv_goal_ = false;
   int switches_l2g_ = 0, switches_g2l_ = 0;
   Decision last_;
-  std::vector<Decision>* sink_ = nullptr;
   std::shared_ptr<std::vector<Decision>> recorded_;
   sim::VelocityCommand last_command_;
   std::shared_ptr<const CostGrid> costs_;  // the latest cycle's cost grid (immutable, shared by copies)

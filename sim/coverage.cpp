@@ -5,13 +5,10 @@
 #include <numbers>
 
 #include "sim/fast_math.h"
-#include "sim/world.h"
 
 namespace mldm::sim {
 
-std::size_t CoverageMap::Update(const World& world, const Pose2& pose, std::span<const float> true_ranges,
-                                double radius_m) {
-  (void)world;
+std::size_t CoverageMap::Update(const Pose2& pose, std::span<const float> true_ranges, double radius_m) {
   const int n = static_cast<int>(true_ranges.size());
   const double res = grid_.resolution_m;
   const int x0 = std::max(0, grid_.CellX(pose.x - radius_m)), x1 = std::min(grid_.nx - 1, grid_.CellX(pose.x + radius_m));

@@ -9,8 +9,6 @@
 
 namespace mldm::sim {
 
-class World;
-
 class CoverageMap {
  public:
   CoverageMap() = default;
@@ -18,7 +16,7 @@ class CoverageMap {
 
   // Marks the cells seen from `pose` given the noiseless ranges of a scan taken there
   // (beam i at pose.theta + World::BeamAngle(i, n)). Returns the number of new cells.
-  std::size_t Update(const World& world, const Pose2& pose, std::span<const float> true_ranges, double radius_m);
+  std::size_t Update(const Pose2& pose, std::span<const float> true_ranges, double radius_m);
 
   bool Covered(int ix, int iy) const { return cells_.Get(ix, iy) != 0; }
   std::size_t covered_cells() const { return covered_; }

@@ -27,7 +27,7 @@ void TakeScan(const World& world, EpisodeState& s, bool observe_terrain) {
   thread_local std::vector<float> truth;
   truth.resize(static_cast<std::size_t>(lp.beams));
   world.Scan(s.robot.pose, lp.range_m, truth);
-  s.coverage.Update(world, s.robot.pose, truth, world.params().coverage.radius_m);
+  s.coverage.Update(s.robot.pose, truth, world.params().coverage.radius_m);
   if (observe_terrain) s.terrain_belief.Observe(world, s.robot.pose, truth, s.rng.terrain);
   s.scan.resize(truth.size());
   // Fences return points only at close range (coverage and terrain above saw through them).

@@ -199,10 +199,15 @@ double World::FootprintClearance(const OrientedBox& box, double cap_m) const {
     }
   });
   if (best > 0.0) {
+    // Even-odd test over the polygon's own edges (no copy: this runs every tick).
     auto inside = [&](const FixturePrimitives& p) {
-      std::vector<Vec2> ring;
-      for (std::uint32_t i = 0; i < p.segment_count; ++i) ring.push_back(segs[p.first_segment + i].a);
-      return PointInPolygon(ring, box.pose.position());
+      const Vec2 q = box.pose.position();
+      bool in = false;
+      for (std::uint32_t i = 0; i < p.segment_count; ++i) {
+        const Segment& e = segs[p.first_segment + i];
+        if ((e.a.y > q.y) != (e.b.y > q.y) && q.x < e.a.x + (q.y - e.a.y) * (e.b.x - e.a.x) / (e.b.y - e.a.y)) in = !in;
+      }
+      return in;
     };
     for (int i = 0; i < solid_count && best > 0.0; ++i)
       if (inside(*solids[i])) best = 0.0;

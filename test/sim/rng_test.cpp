@@ -23,12 +23,10 @@ TEST(Rng, NamedStreamsDiffer) {
 TEST(Rng, KnownFirstValuesArePinned) {
   // Pinned so that a change to the generator, which would change every trajectory and
   // invalidate stored cases, cannot pass unnoticed.
-  EXPECT_EQ(Mix64(0), 0xE220A8397B1DCDAFull);
-  Rng r(0);
-  const std::uint64_t first = r.NextU64();
-  Rng again(0);
-  EXPECT_EQ(first, again.NextU64());
-  EXPECT_EQ(SplitSeed(1, "lidar"), Mix64(1 ^ Mix64(HashName("lidar"))));
+  EXPECT_EQ(Mix64(0), 0xE220A8397B1DCDAFull);  // SplitMix64's published first output
+  EXPECT_EQ(Rng(0).NextU64(), 0x422EA740D0977210ull);
+  EXPECT_EQ(SplitSeed(1, "lidar"), 0x4F3BFF4C9F5ED175ull);
+  EXPECT_DOUBLE_EQ(Rng(7).Normal(), -2.3003692145020063);
 }
 
 TEST(Rng, UniformMomentsAndRange) {
