@@ -16,7 +16,7 @@ TEST(Wander, CoversAnOpenRoomWithoutCollisions) {
   EXPECT_GT(run.final_state.coverage.CoveredM2(), 0.9 * w->FreeAreaM2());
 }
 
-TEST(Wander, ExploresTheMazeWithFewCollisions) {
+TEST(Wander, DrivesAndCoversInTheMaze) {
   const sim::World w(sim::LoadScenario("maze"), sim::SimParams{});
   WanderController c(2, w.params().robot);
   const auto run = RunEpisode(w, c, 2, 300.0, false);
