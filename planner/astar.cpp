@@ -82,7 +82,8 @@ double PathRisk(const CostGrid& costs, const std::vector<sim::Vec2>& path) {
 GridDistances Dijkstra(const CostGrid& costs, sim::Vec2 start) {
   const sim::GridSpec& g = costs.grid();
   constexpr double kInfD = std::numeric_limits<double>::infinity();
-  GridDistances out{std::vector<double>(g.size(), kInfD), std::vector<double>(g.size(), kInfD)};
+  GridDistances out{std::vector<double>(g.size(), kInfD), std::vector<double>(g.size(), kInfD),
+                    std::vector<std::int32_t>(g.size(), -1)};
   const int sx = g.CellX(start.x), sy = g.CellY(start.y);
   if (!g.Contains(sx, sy)) return out;
   using Entry = std::pair<double, std::int32_t>;
@@ -108,11 +109,46 @@ GridDistances Dijkstra(const CostGrid& costs, sim::Vec2 start) {
       if (nd < out.cost[n]) {
         out.cost[n] = nd;
         out.length[n] = out.length[cell] + step;
+        out.parent[n] = cell;
         open.push({nd, n});
       }
     }
   }
   return out;
+}
+
+bool GridDistances::Reachable(const sim::GridSpec& g, sim::Vec2 p) const {
+  const int x = g.CellX(p.x), y = g.CellY(p.y);
+  return g.Contains(x, y) && std::isfinite(cost[g.Index(x, y)]);
+}
+
+std::vector<sim::Vec2> GridPath(const sim::GridSpec& g, const GridDistances& d, sim::Vec2 p, double spacing_m) {
+  if (!d.Reachable(g, p)) return {};
+  const int every = std::max(1, static_cast<int>(std::lround(spacing_m / g.resolution_m)));
+  std::vector<sim::Vec2> reversed;
+  int k = 0;
+  for (std::int32_t c = d.parent[g.Index(g.CellX(p.x), g.CellY(p.y))]; c >= 0 && d.parent[c] >= 0; c = d.parent[c])
+    if (++k % every == 0) reversed.push_back(g.Center(c % g.nx, c / g.nx));
+  return {reversed.rbegin(), reversed.rend()};
+}
+
+std::optional<sim::Vec2> ReachableNear(const sim::GridSpec& g, const GridDistances& d, sim::Vec2 p, double tolerance_m) {
+  if (d.Reachable(g, p)) return p;
+  const int cx = g.CellX(p.x), cy = g.CellY(p.y);
+  const int r = static_cast<int>(std::ceil(tolerance_m / g.resolution_m));
+  std::optional<sim::Vec2> best;
+  double best_d = tolerance_m;
+  for (int y = cy - r; y <= cy + r; ++y)
+    for (int x = cx - r; x <= cx + r; ++x) {
+      if (!g.Contains(x, y) || !std::isfinite(d.cost[g.Index(x, y)])) continue;
+      const double dist = sim::Norm(g.Center(x, y) - p);
+      if (dist <= best_d) {  // scan order breaks ties: deterministic
+        if (best && dist == best_d) continue;
+        best_d = dist;
+        best = g.Center(x, y);
+      }
+    }
+  return best;
 }
 
 std::optional<AstarResult> Astar(const CostGrid& costs, sim::Vec2 start, sim::Vec2 goal) {

@@ -4,6 +4,7 @@
 // 1 + risk_weight * CVaR risk + a clearance penalty.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -61,8 +62,16 @@ struct AstarResult {
 // of the window; infinity where unreachable.
 struct GridDistances {
   std::vector<double> cost, length;
+  std::vector<std::int32_t> parent;  // the previous cell on the cheapest path (-1: start or unreached)
+  // True when the cell holding p is in the window and reachable.
+  bool Reachable(const sim::GridSpec& g, sim::Vec2 p) const;
 };
 GridDistances Dijkstra(const CostGrid& costs, sim::Vec2 start);
+// The cheapest grid path from Dijkstra's start to p as cell centres, every `spacing_m` or so
+// (the start and p excluded); empty when p is unreachable.
+std::vector<sim::Vec2> GridPath(const sim::GridSpec& g, const GridDistances& d, sim::Vec2 p, double spacing_m);
+// p itself when reachable, else the reachable cell centre nearest p within tolerance_m.
+std::optional<sim::Vec2> ReachableNear(const sim::GridSpec& g, const GridDistances& d, sim::Vec2 p, double tolerance_m);
 
 // 8-connected A* with the octile heuristic (admissible: every multiplier is at least 1), no
 // corner cutting past blocked cells. A blocked start is allowed (the robot may stand inside

@@ -7,6 +7,10 @@
 
 namespace mldm::planner {
 
+namespace {
+constexpr double kViaSpacing = 2.0;  // metres between the via points of a grid edge
+}  // namespace
+
 bool LineFree(const RobotMap& map, sim::Vec2 a, sim::Vec2 b, double clearance_m) {
   const sim::Vec2 ab = b - a;
   const double len = sim::Norm(ab);
@@ -52,7 +56,7 @@ std::vector<GraphUpdate> GlobalIrm::ComputeUpdates(const RobotMap& map, const si
   std::vector<GraphUpdate> out;
   int next_id = static_cast<int>(nodes_.size());
   auto edge_to = [&](int a_id, sim::Vec2 a, int b_id, sim::Vec2 b) {
-    GraphEdge e{a_id, b_id, sim::Norm(b - a), LineRisk(terrain, sensor, a, b, 0.2)};
+    GraphEdge e{a_id, b_id, sim::Norm(b - a), LineRisk(terrain, sensor, a, b, 0.2), false, true, {}};
     out.push_back({GraphUpdate::Kind::kAddEdge, {}, e});
   };
   auto has_edge = [&](int a, int b) {
@@ -62,6 +66,9 @@ std::vector<GraphUpdate> GlobalIrm::ComputeUpdates(const RobotMap& map, const si
     return false;
   };
   // Grid path length from the robot to q, when q is in the window and reachable.
+  auto via = [&](sim::Vec2 q) {
+    return costs && distances ? GridPath(costs->grid(), *distances, q, kViaSpacing) : std::vector<sim::Vec2>{};
+  };
   auto grid_length = [&](sim::Vec2 q) -> double {
     if (!costs || !distances) return INFINITY;
     const sim::GridSpec& g = costs->grid();
@@ -85,7 +92,7 @@ std::vector<GraphUpdate> GlobalIrm::ComputeUpdates(const RobotMap& map, const si
       if (sim::Norm(q - robot) <= p.breadcrumb_link_m && LineFree(map, robot, q, p.line_clearance_m)) {
         edge_to(n.id, robot, id, q);
       } else if (const double len = grid_length(q); std::isfinite(len) && len <= 2 * p.breadcrumb_link_m) {
-        GraphEdge e{n.id, id, len, LineRisk(terrain, sensor, robot, q, 0.2), true};
+        GraphEdge e{n.id, id, len, LineRisk(terrain, sensor, robot, q, 0.2), true, true, via(q)};
         out.push_back({GraphUpdate::Kind::kAddEdge, {}, e});
       }
     }
@@ -147,7 +154,8 @@ std::vector<GraphUpdate> GlobalIrm::ComputeUpdates(const RobotMap& map, const si
             else out.push_back({GraphUpdate::Kind::kRemoveEdge, {}, e});
           }
           if (!current) {
-            GraphEdge e{robot_crumb, best, len, LineRisk(terrain, sensor, nodes_[robot_crumb].p, f.goal, 0.2), true};
+            GraphEdge e{robot_crumb, best, len, LineRisk(terrain, sensor, nodes_[robot_crumb].p, f.goal, 0.2), true, true,
+                        via(f.goal)};
             out.push_back({GraphUpdate::Kind::kAddEdge, {}, e});
           }
         }
@@ -161,7 +169,7 @@ std::vector<GraphUpdate> GlobalIrm::ComputeUpdates(const RobotMap& map, const si
         const sim::Vec2 crumb = robot_crumb < static_cast<int>(nodes_.size()) ? nodes_[robot_crumb].p : robot;
         const double len = grid_length(f.goal) + sim::Norm(crumb - robot);
         if (std::isfinite(len)) {
-          GraphEdge e{robot_crumb, id, len, LineRisk(terrain, sensor, crumb, f.goal, 0.2), true};
+          GraphEdge e{robot_crumb, id, len, LineRisk(terrain, sensor, crumb, f.goal, 0.2), true, true, via(f.goal)};
           out.push_back({GraphUpdate::Kind::kAddEdge, {}, e});
         }
       }
@@ -243,7 +251,8 @@ GlobalIrm::Paths GlobalIrm::ShortestPathsFrom(const RobotMap& map, sim::Vec2 fro
                                               const GridDistances* distances) const {
   const std::size_t n = nodes_.size();
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  Paths out{std::vector<double>(n, kInf), std::vector<double>(n, kInf), std::vector<double>(n, kInf), std::vector<int>(n, -1)};
+  Paths out{std::vector<double>(n, kInf), std::vector<double>(n, kInf), std::vector<double>(n, kInf), std::vector<int>(n, -1),
+            std::vector<int>(n, -1)};
   using Entry = std::pair<double, int>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
   auto in_window = [&](sim::Vec2 q) {
@@ -294,6 +303,7 @@ GlobalIrm::Paths GlobalIrm::ShortestPathsFrom(const RobotMap& map, sim::Vec2 fro
         out.length[other] = out.length[id] + length;
         out.risk[other] = out.risk[id] + e.risk;
         out.parent[other] = id;
+        out.parent_edge[other] = ei;
         open.push({nc, other});
       }
     }
@@ -301,10 +311,29 @@ GlobalIrm::Paths GlobalIrm::ShortestPathsFrom(const RobotMap& map, sim::Vec2 fro
   return out;
 }
 
-std::vector<sim::Vec2> GlobalIrm::PathTo(const Paths& paths, sim::Vec2 from, int target) const {
+std::vector<sim::Vec2> GlobalIrm::PathTo(const Paths& paths, sim::Vec2 from, int target,
+                                         std::vector<double>* risk_to_go) const {
   std::vector<sim::Vec2> reversed;
-  for (int id = target; id >= 0; id = paths.parent[id]) reversed.push_back(nodes_[id].p);
+  std::vector<double> risks;
+  const double total = paths.risk[target];
+  for (int id = target; id >= 0; id = paths.parent[id]) {
+    reversed.push_back(nodes_[id].p);
+    risks.push_back(total - paths.risk[id]);
+    const int ei = paths.parent_edge[id];
+    if (ei < 0) continue;
+    // The edge's via points, from id's end back to the parent's.
+    const GraphEdge& e = edges_[ei];
+    const std::size_t m = e.via.size();
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::size_t j = e.a == id ? k : m - 1 - k;  // via runs from a to b
+      reversed.push_back(e.via[j]);
+      const double frac = static_cast<double>(k + 1) / static_cast<double>(m + 1);
+      risks.push_back(total - paths.risk[id] + frac * e.risk);
+    }
+  }
   reversed.push_back(from);
+  risks.push_back(total);
+  if (risk_to_go) risk_to_go->assign(risks.rbegin(), risks.rend());
   return {reversed.rbegin(), reversed.rend()};
 }
 

@@ -30,6 +30,7 @@ struct GraphEdge {
   double risk = 0.0;  // rho_ab: perceived risk integrated along the edge (risk x metres)
   bool grid = false;  // its length is a grid path's (around walls), not a straight line's
   bool alive = true;
+  std::vector<sim::Vec2> via;  // grid edges: points along the grid path from a to b, about every 2 m
 };
 
 struct GraphUpdate {
@@ -73,14 +74,18 @@ class GlobalIrm {
   struct Paths {
     std::vector<double> cost, length, risk;
     std::vector<int> parent;
+    std::vector<int> parent_edge;  // the edge from the parent (-1 for an entry node)
   };
   Paths ShortestPaths(const RobotMap& map, sim::Vec2 from, double risk_weight, const GlobalIrmParams& params) const;
   // The same, entering the graph at every node inside the cost grid's window at its grid
   // distance from `from` (exact, around walls), and at nodes outside by free lines as above.
   Paths ShortestPaths(const RobotMap& map, sim::Vec2 from, double risk_weight, const GlobalIrmParams& params,
                       const CostGrid& costs, const GridDistances& distances) const;
-  // Node positions from the entry node to `target`, preceded by `from`.
-  std::vector<sim::Vec2> PathTo(const Paths& paths, sim::Vec2 from, int target) const;
+  // The route from `from` to `target`: node positions from the entry node on, with the via
+  // points of grid edges in between. With risk_to_go, also the graph's risk from each point
+  // to the target (0 for `from`'s entry, as the grid measures that part).
+  std::vector<sim::Vec2> PathTo(const Paths& paths, sim::Vec2 from, int target,
+                                std::vector<double>* risk_to_go = nullptr) const;
 
  private:
   Paths ShortestPathsFrom(const RobotMap& map, sim::Vec2 from, double risk_weight, const GlobalIrmParams& params,

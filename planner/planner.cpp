@@ -21,6 +21,7 @@ void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
   const std::string k = "planner.";
   r.Add(k + "kind", &c.kind, {"mldm", "hcp", "nbv", "hfe"}, "which planner: MLDM or a baseline");
   r.Add(k + "map.resolution_m", &c.map.resolution_m, 0.1, 2, "robot map cell");
+  r.Add(k + "map.clear_core", &c.map.clear_core, 0, 1, "occupied cells are cleared only by beams this near their centre (cells)");
   r.Add(k + "map.max_trace_m", &c.map.max_trace_m, 1, 100, "free space traced along beams up to this range");
   r.Add(k + "cost.hard_clearance_m", &c.cost.hard_clearance_m, 0, 5, "A*: blocked closer than this to an occupied cell");
   r.Add(k + "cost.soft_clearance_m", &c.cost.soft_clearance_m, 0, 10, "A*: penalized closer than this");
@@ -77,6 +78,7 @@ void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
   r.Add(k + "exec.keep_margin", &c.exec.keep_margin, 0, 10, "a new plan must beat the current one by this share");
   r.Add(k + "exec.window_m", &c.exec.window_m, 8, 200, "cost-grid window around the robot");
   r.Add(k + "exec.goal_reach_m", &c.exec.goal_reach_m, 0.1, 10, "end of x_A* reached within this");
+  r.Add(k + "exec.goal_tolerance_m", &c.exec.goal_tolerance_m, 0, 10, "a goal the footprint cannot reach: the nearest reachable cell this near");
   r.Add(k + "exec.safety_margin_m", &c.exec.safety_margin_m, 0, 2, "safety layer: clearance kept from scan points");
   r.Add(k + "exec.safety_horizon_s", &c.exec.safety_horizon_s, 0, 5, "safety layer: predicted motion checked");
   r.Add(k + "exec.stall_time_s", &c.exec.stall_time_s, 0.1, 30, "commanded but not moving this long: back off");
@@ -135,6 +137,7 @@ bool Planner::PlanTo(const sim::EpisodeState& state, const CostGrid& costs, cons
   for (int i = static_cast<int>(route.size()) - 1; i >= 0 && attempts < 4; --i) {
     const sim::Vec2 goal = route[static_cast<std::size_t>(i)];
     if (costs.BlockedAt(goal) || Blacklisted(goal, now_s_)) continue;
+    if (sim::Norm(goal - pose.position()) < config_.exec.goal_reach_m) continue;  // already there: no plan
     ++attempts;
     auto a = Astar(costs, pose.position(), goal);
     if (!a) continue;
@@ -180,8 +183,8 @@ PolicyEval Planner::EvaluateLocal(const sim::EpisodeState& state, const CostGrid
   return e;
 }
 
-PolicyEval Planner::EvaluateGlobal(const sim::EpisodeState& state, const CostGrid& costs, const GlobalIrm::Paths& paths,
-                                   int forced) {
+PolicyEval Planner::EvaluateGlobal(const sim::EpisodeState& state, const CostGrid& costs, const GridDistances& distances,
+                                   const GlobalIrm::Paths& paths, int forced) {
   const sim::Vec2 r = state.estimated_pose.position();
   const bool hfe = config_.kind == "hfe";
   // Candidate frontiers by score, best first (Eq. 2: the reward collected at the frontier after
@@ -204,31 +207,30 @@ PolicyEval Planner::EvaluateGlobal(const sim::EpisodeState& state, const CostGri
   }
   std::stable_sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
   PolicyEval e;
+  const sim::GridSpec& g = costs.grid();
   for (std::size_t c = 0; c < candidates.size() && c < 3; ++c) {
     const int f = candidates[c].id;
-    std::vector<sim::Vec2> route = irm_.PathTo(paths, r, f);
-    route.erase(route.begin());  // the robot itself
+    std::vector<double> risk_to_go;
+    const std::vector<sim::Vec2> route = irm_.PathTo(paths, r, f, &risk_to_go);
     PolicyEval trial;
     trial.frontier = f;
     trial.utility = candidates[c].utility;
     trial.goal = irm_.nodes()[f].p;
-    const bool in_window = costs.grid().Contains(costs.grid().CellX(trial.goal.x), costs.grid().CellY(trial.goal.y));
-    // A frontier in view is planned to directly; when A* cannot reach it inside the window (the
-    // way round leaves the window), or it lies beyond, x_A* goes to the farthest node of the
-    // graph route that A* reaches, the graph's risk beyond it added to J.
-    if (in_window) trial.found = PlanTo(state, costs, {trial.goal}, trial, 0.0);
-    for (int i = static_cast<int>(route.size()) - 2; i >= 0 && !trial.found; --i) {
-      int id = f;
-      for (int k = static_cast<int>(route.size()) - 1; k > i && id >= 0; --k) id = paths.parent[id];
-      const double beyond = id >= 0 ? paths.risk[f] - paths.risk[id] : paths.risk[f];
-      trial.found = PlanTo(state, costs, {route[static_cast<std::size_t>(i)]}, trial, beyond);
-      if (static_cast<int>(route.size()) - i > 4) break;  // at most a few attempts
+    // x_A* goes to the farthest point of the route (the frontier, else a node or a via point of
+    // a grid edge on the way) that the grid reaches inside the window, exactly or within the
+    // goal tolerance (a frontier may sit too near a wall for the footprint), and that is not
+    // already reached; the graph's risk beyond it is added to J.
+    for (std::size_t i = route.size() - 1; i >= 1 && !trial.found; --i) {
+      const auto q = ReachableNear(g, distances, route[i], config_.exec.goal_tolerance_m);
+      if (!q || sim::Norm(*q - r) < config_.exec.goal_reach_m) continue;
+      trial.found = PlanTo(state, costs, {*q}, trial, risk_to_go[i]);
+      if (static_cast<int>(route.size() - i) >= 8) break;  // a few attempts at most
     }
     if (trial.found) {
-      trial.route = route;
+      trial.route.assign(route.begin() + 1, route.end());
       return trial;
     }
-    if (in_window) blacklist_.emplace_back(trial.goal, now_s_ + config_.exec.blacklist_s / 2);  // unreachable for now
+    blacklist_.emplace_back(trial.goal, now_s_ + config_.exec.blacklist_s / 2);  // unreachable for now
     if (c == 0) e = trial;  // report the best candidate even if it failed
   }
   return e;
@@ -275,7 +277,7 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
   if (kind == "mldm") {
     d.local = EvaluateLocal(state, costs);
     const auto paths = irm_.ShortestPaths(map_, r, config_.global.risk_weight, config_.global_irm, costs, distances);
-    d.global = EvaluateGlobal(state, costs, paths, -1);
+    d.global = EvaluateGlobal(state, costs, distances, paths, -1);
     local_history_.emplace_back(now, d.local.found);
     global_history_.emplace_back(now, d.global.found);
     prune(local_history_);
@@ -304,7 +306,7 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
       const bool alive = committed_frontier_ < static_cast<int>(nodes.size()) && nodes[committed_frontier_].alive;
       if (alive) committed_goal_ = nodes[committed_frontier_].p;  // frontiers recede as they are approached
       if (alive && sim::Norm(committed_goal_ - r) > reach) {
-        d.global = EvaluateGlobal(state, costs, paths, committed_frontier_);
+        d.global = EvaluateGlobal(state, costs, distances, paths, committed_frontier_);
         if (d.global.found) {
           chosen = PolicyKind::kGlobal;
           d.reason = "committed";
@@ -320,7 +322,7 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
       }
     }
     if (chosen == PolicyKind::kNone) {
-      d.global = EvaluateGlobal(state, costs, paths, -1);
+      d.global = EvaluateGlobal(state, costs, distances, paths, -1);
       if (d.global.found) {
         chosen = PolicyKind::kGlobal;
         d.reason = kind == "hcp" ? "no_local" : "frontier";
@@ -374,8 +376,12 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
   if (chosen == PolicyKind::kNone) d.reason = "none";
   d.chosen = chosen;
   Activate(chosen, chosen == PolicyKind::kGlobal ? d.global : d.local);
-  last_ = d;
-  if (recorded_) recorded_->push_back(d);
+  if (recorded_) {
+    for (const GraphNode& n : irm_.nodes())
+      if (n.alive && n.kind == NodeKind::kFrontier) d.frontiers.emplace_back(n.p, n.gain_m2);
+    recorded_->push_back(d);
+  }
+  last_ = std::move(d);
 }
 
 void Planner::StartRecording() { recorded_ = std::make_shared<std::vector<Decision>>(); }
@@ -401,6 +407,10 @@ std::vector<nlohmann::json> Planner::LogRecords() const {
     const PolicyEval& c = d.chosen == PolicyKind::kGlobal ? d.global : d.local;
     out.push_back({{"type", "decision"}, {"t", d.time_s}, {"chosen", PolicyName(d.chosen)}, {"reason", d.reason},
                    {"local", EvalJson(d.local)}, {"global", EvalJson(d.global)}, {"astar", Points(c.astar_path)}});
+    nlohmann::json f = nlohmann::json::array();
+    for (const auto& [p, gain] : d.frontiers)
+      f.push_back({std::round(p.x * 100) / 100, std::round(p.y * 100) / 100, std::round(gain * 100) / 100});
+    out.back()["frontiers"] = std::move(f);
   }
   for (const GraphEdge& e : irm_.edges()) {
     const auto& a = irm_.nodes()[e.a];

@@ -59,6 +59,7 @@ struct ExecParams {
   double min_cycle_s = 0.5;    // shortest time between cycles, even when replanning early
   double window_m = 32.0;      // side of the cost-grid window around the robot
   double goal_reach_m = 0.7;   // the end of x_A* counts as reached within this
+  double goal_tolerance_m = 1.5;  // an unreachable global goal: plan to the nearest reachable cell this near
   double safety_margin_m = 0.1;   // the safety layer keeps scan points this far outside the footprint
   double safety_horizon_s = 0.6;  // over this much predicted motion
   double stall_time_s = 1.0;      // commanded but not moving this long: back off
@@ -113,6 +114,7 @@ struct Decision {
   PolicyKind chosen = PolicyKind::kNone;
   std::string reason;  // argmax | j_max | d_max | only | committed | none | ...
   PolicyEval local, global;
+  std::vector<std::pair<sim::Vec2, double>> frontiers;  // the global IRM's frontier nodes and gains (recorded runs only)
 };
 
 class Planner final : public Controller {
@@ -137,8 +139,8 @@ class Planner final : public Controller {
  private:
   void Cycle(const sim::World& world, const sim::EpisodeState& state);
   PolicyEval EvaluateLocal(const sim::EpisodeState& state, const CostGrid& costs);
-  PolicyEval EvaluateGlobal(const sim::EpisodeState& state, const CostGrid& costs, const GlobalIrm::Paths& paths,
-                            int forced_frontier);
+  PolicyEval EvaluateGlobal(const sim::EpisodeState& state, const CostGrid& costs, const GridDistances& distances,
+                            const GlobalIrm::Paths& paths, int forced_frontier);
   bool PlanTo(const sim::EpisodeState& state, const CostGrid& costs, const std::vector<sim::Vec2>& route, PolicyEval& eval,
               double risk_beyond);
   void Score(PolicyEval& e, const std::deque<std::pair<double, bool>>& history, double now) const;

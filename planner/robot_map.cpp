@@ -54,6 +54,7 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
   const double cover2 = params_.coverage_radius_m * params_.coverage_radius_m;
   // A cell that a return lands in is not cleared by the same scan's other beams grazing past
   // it: a wall face cuts cells, and those beams see only the free part of the cell.
+  const double core = params_.clear_core * res;
   std::vector<std::size_t> hits;
   hits.reserve(scan.size());
   for (int i = 0; i < n; ++i) {
@@ -73,6 +74,13 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
     const double range = scan[static_cast<std::size_t>(i)];
     const bool hit = range < lidar_range_m - 1e-3;
     const double trace = std::min(range, params_.max_trace_m);
+    // An occupied cell is cleared only by beams through its core: a beam grazing a wall passes
+    // through the free part of the wall's cells, and would otherwise erode the wall (and open
+    // phantom views through it) from far away.
+    auto through_core = [&](int x, int y) {
+      const sim::Vec2 d = grid_.Center(x, y) - pose.position();
+      return std::fabs(dir.x * d.y - dir.y * d.x) < core;
+    };
     // Walk the cells the beam crosses (Amanatides-Woo) up to the return.
     int ix = grid_.CellX(pose.x), iy = grid_.CellY(pose.y);
     const int step_x = dir.x > 0 ? 1 : -1, step_y = dir.y > 0 ? 1 : -1;
@@ -82,7 +90,8 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
     while (grid_.Contains(ix, iy)) {
       const double t_next = std::min(t_max_x, t_max_y);
       if (t_next >= trace) break;  // the return (or the trace limit) lies in this cell
-      if (!is_hit(ix, iy)) Add(ix, iy, params_.miss_logodds);
+      if (!is_hit(ix, iy) && (logodds_.Get(ix, iy) <= params_.occupied_logodds || through_core(ix, iy)))
+        Add(ix, iy, params_.miss_logodds);
       if (t_max_x < t_max_y) {
         ix += step_x;
         t_max_x += t_dx;
@@ -98,7 +107,9 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
       hy = grid_.CellY(pose.y + dir.y * range);
       if (grid_.Contains(hx, hy)) Add(hx, hy, params_.hit_logodds);
     }
-    if ((ix != hx || iy != hy) && range > trace && !is_hit(ix, iy)) Add(ix, iy, params_.miss_logodds);
+    if ((ix != hx || iy != hy) && range > trace && !is_hit(ix, iy) &&
+        (logodds_.Get(ix, iy) <= params_.occupied_logodds || through_core(ix, iy)))
+      Add(ix, iy, params_.miss_logodds);
   }
   // Believed coverage, by the definition of the metric itself (sim/coverage.h) applied to what
   // the robot has: a cell is covered once its centre lies within the coverage radius of the

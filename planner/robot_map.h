@@ -21,6 +21,7 @@ struct MapParams {
   int clamp_logodds = 40;        // saturation, so the map can still change its mind
   int occupied_logodds = 6;      // above this a cell is occupied
   int free_logodds = -3;         // below this a cell is free
+  double clear_core = 0.25;      // an occupied cell is cleared only by beams this near its centre (in cells)
   double coverage_radius_m = 4.0;  // what the robot believes it covers (the paper's metric)
 };
 

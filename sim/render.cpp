@@ -193,7 +193,15 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
     }
     cairo_set_dash(cr, nullptr, 0, 0);
 
-    // Planner overlays (the final global IRM, the last plan), drawn under the path.
+    // The decision at the chosen moment, if any.
+    const nlohmann::json* at = nullptr;
+    if (log && options.at_s >= 0.0)
+      for (const auto& rec : log->extra)
+        if (rec.value("type", "") == "decision" && rec.contains("t") && rec["t"].is_number() && rec["t"].get<double>() <= options.at_s)
+          at = &rec;
+    const bool frontiers_at = at && at->contains("frontiers") && (*at)["frontiers"].is_array();
+    // Planner overlays (the final global IRM, the last plan), drawn under the path; at a moment,
+    // that moment's frontiers replace the final ones.
     if (log) {
       for (const auto& rec : log->extra) {
         if (rec.value("type", "") != "overlay" || !rec.contains("points")) continue;
@@ -201,7 +209,7 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
         std::vector<Vec2> pts;
         for (const auto& p : rec["points"])
           if (p.is_array() && p.size() == 2 && p[0].is_number() && p[1].is_number()) pts.push_back({p[0].get<double>(), p[1].get<double>()});
-        if (pts.empty()) continue;
+        if (pts.empty() || (style == "frontier" && frontiers_at)) continue;
         if (style == "breadcrumb" || style == "frontier") {
           for (const Vec2 q : pts) {
             const double r = (style == "frontier" ? 5.0 : 3.0) * px;
@@ -233,11 +241,19 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
     }
     // At a moment: that decision's plans. Local policy route and x_A* in cyan, global in orange,
     // x_kino of each as dots.
-    if (log && options.at_s >= 0.0) {
-      const nlohmann::json* at = nullptr;
-      for (const auto& rec : log->extra)
-        if (rec.value("type", "") == "decision" && rec.contains("t") && rec["t"].is_number() && rec["t"].get<double>() <= options.at_s)
-          at = &rec;
+    if (frontiers_at) {
+      for (const auto& q : (*at)["frontiers"]) {
+        if (!q.is_array() || q.size() < 2 || !q[0].is_number() || !q[1].is_number()) continue;
+        const double r = 5.0 * px, x = q[0].get<double>(), y = q[1].get<double>();
+        cairo_rectangle(cr, x - r, y - r, 2 * r, 2 * r);
+        SetColor(cr, kFrontier);
+        cairo_fill_preserve(cr);
+        cairo_set_source_rgb(cr, 0.3, 0.25, 0);
+        cairo_set_line_width(cr, 1.0 * px);
+        cairo_stroke(cr);
+      }
+    }
+    {
       if (at) {
         for (const char* which : {"local", "global"}) {
           if (!at->contains(which) || !(*at)[which].is_object()) continue;
