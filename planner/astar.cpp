@@ -132,23 +132,29 @@ std::vector<sim::Vec2> GridPath(const sim::GridSpec& g, const GridDistances& d, 
   return {reversed.rbegin(), reversed.rend()};
 }
 
-std::optional<sim::Vec2> ReachableNear(const sim::GridSpec& g, const GridDistances& d, sim::Vec2 p, double tolerance_m) {
-  if (d.Reachable(g, p)) return p;
+std::int64_t ReachableCellNear(const sim::GridSpec& g, const GridDistances& d, sim::Vec2 p, double tolerance_m) {
   const int cx = g.CellX(p.x), cy = g.CellY(p.y);
+  if (g.Contains(cx, cy) && std::isfinite(d.cost[g.Index(cx, cy)])) return static_cast<std::int64_t>(g.Index(cx, cy));
   const int r = static_cast<int>(std::ceil(tolerance_m / g.resolution_m));
-  std::optional<sim::Vec2> best;
+  std::int64_t best = -1;
   double best_d = tolerance_m;
   for (int y = cy - r; y <= cy + r; ++y)
     for (int x = cx - r; x <= cx + r; ++x) {
       if (!g.Contains(x, y) || !std::isfinite(d.cost[g.Index(x, y)])) continue;
       const double dist = sim::Norm(g.Center(x, y) - p);
-      if (dist <= best_d) {  // scan order breaks ties: deterministic
-        if (best && dist == best_d) continue;
+      if (dist < best_d || (best < 0 && dist == best_d)) {  // scan order breaks ties: deterministic
         best_d = dist;
-        best = g.Center(x, y);
+        best = static_cast<std::int64_t>(g.Index(x, y));
       }
     }
   return best;
+}
+
+std::optional<sim::Vec2> ReachableNear(const sim::GridSpec& g, const GridDistances& d, sim::Vec2 p, double tolerance_m) {
+  if (d.Reachable(g, p)) return p;
+  const std::int64_t c = ReachableCellNear(g, d, p, tolerance_m);
+  if (c < 0) return std::nullopt;
+  return g.Center(static_cast<int>(c % g.nx), static_cast<int>(c / g.nx));
 }
 
 std::optional<AstarResult> Astar(const CostGrid& costs, sim::Vec2 start, sim::Vec2 goal) {

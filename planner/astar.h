@@ -72,6 +72,8 @@ GridDistances Dijkstra(const CostGrid& costs, sim::Vec2 start);
 std::vector<sim::Vec2> GridPath(const sim::GridSpec& g, const GridDistances& d, sim::Vec2 p, double spacing_m);
 // p itself when reachable, else the reachable cell centre nearest p within tolerance_m.
 std::optional<sim::Vec2> ReachableNear(const sim::GridSpec& g, const GridDistances& d, sim::Vec2 p, double tolerance_m);
+// The cell index of ReachableNear's answer, -1 when there is none.
+std::int64_t ReachableCellNear(const sim::GridSpec& g, const GridDistances& d, sim::Vec2 p, double tolerance_m);
 
 // 8-connected A* with the octile heuristic (admissible: every multiplier is at least 1), no
 // corner cutting past blocked cells. A blocked start is allowed (the robot may stand inside

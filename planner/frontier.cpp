@@ -29,9 +29,11 @@ bool InView(const RobotMap& map, int ax, int ay, int bx, int by) {
   return true;
 }
 
+}  // namespace
+
 // Uncovered, unoccupied area within the radius of p and in view of it: what the robot could
 // cover from there. Without the view test, the unknown inside and behind walls would count.
-double UnknownArea(const RobotMap& map, sim::Vec2 p, double radius_m) {
+double ViewGain(const RobotMap& map, sim::Vec2 p, double radius_m) {
   const sim::GridSpec& g = map.grid();
   const int r = static_cast<int>(std::ceil(radius_m / g.resolution_m));
   const int cx = g.CellX(p.x), cy = g.CellY(p.y);
@@ -46,7 +48,6 @@ double UnknownArea(const RobotMap& map, sim::Vec2 p, double radius_m) {
   return unknown * g.CellArea();
 }
 
-}  // namespace
 
 std::vector<Frontier> ExtractFrontiers(const RobotMap& map, const FrontierParams& params) {
   const sim::GridSpec& g = map.grid();
@@ -104,7 +105,7 @@ std::vector<Frontier> ExtractFrontiers(const RobotMap& map, const FrontierParams
           f.goal = c;
         }
       }
-      f.unknown_m2 = UnknownArea(map, f.goal, params.gain_radius_m);
+      f.unknown_m2 = ViewGain(map, f.goal, params.gain_radius_m);
       out.push_back(f);
     }
   return out;

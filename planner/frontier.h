@@ -25,6 +25,11 @@ struct FrontierParams {
   double gain_radius_m = 4.0;   // the coverage radius: what the robot would see from there
 };
 
+// Uncovered, unoccupied area within radius_m of p and in view of it (no occupied cell on the
+// line between the centres): what the robot could cover from p. The unknown inside and behind
+// walls does not count.
+double ViewGain(const RobotMap& map, sim::Vec2 p, double radius_m);
+
 // Every frontier of the map; with `lo`/`hi`, only frontier cells inside that box.
 std::vector<Frontier> ExtractFrontiers(const RobotMap& map, const FrontierParams& params);
 std::vector<Frontier> ExtractFrontiers(const RobotMap& map, const FrontierParams& params, sim::Vec2 lo, sim::Vec2 hi);

@@ -66,15 +66,22 @@ std::vector<GraphUpdate> GlobalIrm::ComputeUpdates(const RobotMap& map, const si
     return false;
   };
   // Grid path length from the robot to q, when q is in the window and reachable.
+  // The grid path from the robot to q (or to the reachable cell nearest q): its via points and length.
+  auto snapped = [&](sim::Vec2 q) -> std::int64_t {
+    return costs && distances ? ReachableCellNear(costs->grid(), *distances, q, p.reach_tolerance_m) : -1;
+  };
   auto via = [&](sim::Vec2 q) {
-    return costs && distances ? GridPath(costs->grid(), *distances, q, kViaSpacing) : std::vector<sim::Vec2>{};
+    const std::int64_t c = snapped(q);
+    if (c < 0) return std::vector<sim::Vec2>{};
+    const sim::GridSpec& g = costs->grid();
+    return GridPath(g, *distances, g.Center(static_cast<int>(c % g.nx), static_cast<int>(c / g.nx)), kViaSpacing);
   };
   auto grid_length = [&](sim::Vec2 q) -> double {
-    if (!costs || !distances) return INFINITY;
+    const std::int64_t c = snapped(q);
+    if (c < 0) return INFINITY;
     const sim::GridSpec& g = costs->grid();
-    const int x = g.CellX(q.x), y = g.CellY(q.y);
-    if (!g.Contains(x, y)) return INFINITY;
-    return distances->length[g.Index(x, y)];
+    return distances->length[static_cast<std::size_t>(c)] +
+           sim::Norm(q - g.Center(static_cast<int>(c % g.nx), static_cast<int>(c / g.nx)));
   };
 
   // Breadcrumbs: one wherever the robot is farther than the spacing from all of them.
@@ -264,11 +271,14 @@ GlobalIrm::Paths GlobalIrm::ShortestPathsFrom(const RobotMap& map, sim::Vec2 fro
       const sim::GridSpec& g = costs->grid();
       const int x = g.CellX(node.p.x), y = g.CellY(node.p.y);
       if (g.Contains(x, y)) {
-        // Inside the window the grid decides: reachable around walls, or not at all.
-        const std::size_t i = g.Index(x, y);
-        if (!std::isfinite(distances->cost[i])) continue;
-        out.cost[node.id] = distances->cost[i];
-        out.length[node.id] = distances->length[i];
+        // Inside the window the grid decides: reachable around walls (at the node's cell or
+        // within the tolerance of it), or only through the graph.
+        const std::int64_t c = ReachableCellNear(g, *distances, node.p, p.reach_tolerance_m);
+        if (c < 0) continue;
+        const auto i = static_cast<std::size_t>(c);
+        const double extra = sim::Norm(node.p - g.Center(static_cast<int>(c % g.nx), static_cast<int>(c / g.nx)));
+        out.cost[node.id] = distances->cost[i] + extra;
+        out.length[node.id] = distances->length[i] + extra;
         out.risk[node.id] = 0.0;
         open.push({out.cost[node.id], node.id});
         continue;

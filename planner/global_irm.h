@@ -47,6 +47,8 @@ struct GlobalIrmParams {
   double frontier_match_m = 2.0;      // a new frontier this close to a known one updates it
   double line_clearance_m = 0.4;      // a free line keeps this far from occupied cells (sampled)
   double min_gain_m2 = 2.0;           // frontiers of less gain are dropped
+  double reach_tolerance_m = 1.5;     // a node whose own cell the footprint cannot reach (a frontier by a
+                                      // wall) is reached at the nearest reachable cell this near
 };
 
 class GlobalIrm {

@@ -46,6 +46,7 @@ void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
   r.Add(k + "global_irm.frontier_link_m", &c.global_irm.frontier_link_m, 1, 100, "frontier-to-breadcrumb link range");
   r.Add(k + "global_irm.frontier_match_m", &c.global_irm.frontier_match_m, 0.1, 20, "frontier identity across cycles");
   r.Add(k + "global_irm.line_clearance_m", &c.global_irm.line_clearance_m, 0, 5, "edges keep this clearance");
+  r.Add(k + "global_irm.reach_tolerance_m", &c.global_irm.reach_tolerance_m, 0, 10, "a node the footprint cannot reach counts as reached this near");
   r.Add(k + "global_irm.min_gain_m2", &c.global_irm.min_gain_m2, 0, 1000, "frontiers of less gain are dropped");
   r.Add(k + "global.discount", &c.global.discount, 0.01, 1, "gamma_g per step (Eq. 2)");
   r.Add(k + "global.step_m", &c.global.step_m, 0.1, 100, "path length of one global step");
@@ -78,7 +79,6 @@ void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
   r.Add(k + "exec.keep_margin", &c.exec.keep_margin, 0, 10, "a new plan must beat the current one by this share");
   r.Add(k + "exec.window_m", &c.exec.window_m, 8, 200, "cost-grid window around the robot");
   r.Add(k + "exec.goal_reach_m", &c.exec.goal_reach_m, 0.1, 10, "end of x_A* reached within this");
-  r.Add(k + "exec.goal_tolerance_m", &c.exec.goal_tolerance_m, 0, 10, "a goal the footprint cannot reach: the nearest reachable cell this near");
   r.Add(k + "exec.safety_margin_m", &c.exec.safety_margin_m, 0, 2, "safety layer: clearance kept from scan points");
   r.Add(k + "exec.safety_horizon_s", &c.exec.safety_horizon_s, 0, 5, "safety layer: predicted motion checked");
   r.Add(k + "exec.stall_time_s", &c.exec.stall_time_s, 0.1, 30, "commanded but not moving this long: back off");
@@ -87,6 +87,8 @@ void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
   r.Add(k + "exec.blocked_time_s", &c.exec.blocked_time_s, 0.1, 60, "safety layer overriding this long: the plan failed");
   r.Add(k + "exec.blacklist_s", &c.exec.blacklist_s, 0, 600, "a failed goal is avoided this long");
   r.Add(k + "exec.blacklist_radius_m", &c.exec.blacklist_radius_m, 0, 20, "radius around a failed goal");
+  r.Add(k + "exec.progress_timeout_s", &c.exec.progress_timeout_s, 1, 600, "a global target not approached within this is blacklisted");
+  r.Add(k + "exec.progress_m", &c.exec.progress_m, 0, 50, "approach that counts as progress");
   r.Add(k + "exec.recovery_turn_rps", &c.exec.recovery_turn_rps, 0, 5, "turn rate when no policy exists");
 }
 
@@ -221,7 +223,7 @@ PolicyEval Planner::EvaluateGlobal(const sim::EpisodeState& state, const CostGri
     // goal tolerance (a frontier may sit too near a wall for the footprint), and that is not
     // already reached; the graph's risk beyond it is added to J.
     for (std::size_t i = route.size() - 1; i >= 1 && !trial.found; --i) {
-      const auto q = ReachableNear(g, distances, route[i], config_.exec.goal_tolerance_m);
+      const auto q = ReachableNear(g, distances, route[i], config_.global_irm.reach_tolerance_m);
       if (!q || sim::Norm(*q - r) < config_.exec.goal_reach_m) continue;
       trial.found = PlanTo(state, costs, {*q}, trial, risk_to_go[i]);
       if (static_cast<int>(route.size() - i) >= 8) break;  // a few attempts at most
@@ -338,23 +340,14 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
       candidates.emplace_back(1.0, nbv_goal_);
       d.reason = "committed";
     } else {
-      const sim::GridSpec& g = map_.grid();
       const double gr = config_.frontier.gain_radius_m;
-      const int cr = static_cast<int>(std::ceil(gr / g.resolution_m));
       double best_gain = 0.0;
       for (int i = 0; i < config_.nbv.samples; ++i) {
         const double a = rng_.Uniform(-std::numbers::pi, std::numbers::pi);
         const double dist = rng_.Uniform(1.5, config_.nbv.radius_m);
         const sim::Vec2 p = r + sim::Vec2{std::cos(a), std::sin(a)} * dist;
         if (costs.BlockedAt(p)) continue;
-        int unseen = 0;
-        const int cx = g.CellX(p.x), cy = g.CellY(p.y);
-        for (int y = cy - cr; y <= cy + cr; ++y)
-          for (int x = cx - cr; x <= cx + cr; ++x)
-            if (g.Contains(x, y) && sim::Norm(g.Center(x, y) - p) <= gr && !map_.Seen(x, y) &&
-                map_.State(x, y) != CellState::kOccupied)
-              ++unseen;
-        const double gain = unseen * g.CellArea();
+        const double gain = ViewGain(map_, p, gr);
         best_gain = std::max(best_gain, gain);
         candidates.emplace_back(gain * std::exp(-config_.nbv.cost_lambda * dist), p);
       }
@@ -376,12 +369,32 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
   if (chosen == PolicyKind::kNone) d.reason = "none";
   d.chosen = chosen;
   Activate(chosen, chosen == PolicyKind::kGlobal ? d.global : d.local);
+  Watchdog(d, r, now);
   if (recorded_) {
     for (const GraphNode& n : irm_.nodes())
       if (n.alive && n.kind == NodeKind::kFrontier) d.frontiers.emplace_back(n.p, n.gain_m2);
     recorded_->push_back(d);
   }
   last_ = std::move(d);
+}
+
+void Planner::Watchdog(const Decision& d, sim::Vec2 r, double now) {
+  const ExecParams& x = config_.exec;
+  if (d.chosen != PolicyKind::kGlobal) return;
+  double remaining = 0.0;
+  sim::Vec2 prev = r;
+  for (const sim::Vec2 q : d.global.route) {
+    remaining += sim::Norm(q - prev);
+    prev = q;
+  }
+  if (d.global.frontier != watched_frontier_ || remaining < watched_best_m_ - x.progress_m) {
+    watched_frontier_ = d.global.frontier;
+    watched_best_m_ = remaining;
+    watched_since_s_ = now;
+  } else if (now - watched_since_s_ >= x.progress_timeout_s) {
+    blacklist_.emplace_back(d.global.goal, now + x.blacklist_s);
+    watched_frontier_ = -1;
+  }
 }
 
 void Planner::StartRecording() { recorded_ = std::make_shared<std::vector<Decision>>(); }

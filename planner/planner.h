@@ -59,7 +59,6 @@ struct ExecParams {
   double min_cycle_s = 0.5;    // shortest time between cycles, even when replanning early
   double window_m = 32.0;      // side of the cost-grid window around the robot
   double goal_reach_m = 0.7;   // the end of x_A* counts as reached within this
-  double goal_tolerance_m = 1.5;  // an unreachable global goal: plan to the nearest reachable cell this near
   double safety_margin_m = 0.1;   // the safety layer keeps scan points this far outside the footprint
   double safety_horizon_s = 0.6;  // over this much predicted motion
   double stall_time_s = 1.0;      // commanded but not moving this long: back off
@@ -69,6 +68,10 @@ struct ExecParams {
   double blacklist_s = 20.0;      // a failed goal is not chosen again for this long
   double blacklist_radius_m = 1.5;
   double recovery_turn_rps = 0.8; // turn in place when no policy exists
+  // The progress watchdog (like explore_lite's progress timeout): a global target the route to
+  // which has not shortened by progress_m within progress_timeout_s is blacklisted.
+  double progress_timeout_s = 15.0;
+  double progress_m = 1.0;
 };
 
 struct PlannerConfig {
@@ -182,6 +185,10 @@ class Planner final : public Controller {
   sim::Vec2 blocked_goal_;         // the goal of the last plan the safety layer stopped
   int blocked_count_ = 0;
   std::vector<std::pair<sim::Vec2, double>> blacklist_;  // goals that failed, until a time
+  int watched_frontier_ = -1;      // the progress watchdog's target,
+  double watched_best_m_ = 0.0;    // the shortest route to it so far,
+  double watched_since_s_ = 0.0;   // and when that was
+  void Watchdog(const Decision& d, sim::Vec2 robot, double now);
   bool Blacklisted(sim::Vec2 p, double now) const;
 };
 
