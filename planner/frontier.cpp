@@ -7,13 +7,15 @@ namespace mldm::planner {
 
 namespace {
 
-bool IsFrontierCell(const RobotMap& map, int x, int y) {
-  if (map.State(x, y) != CellState::kFree || !map.Seen(x, y)) return false;
+bool IsFrontierCell(const RobotMap& map, int x, int y, bool map_source) {
+  if (map.State(x, y) != CellState::kFree || (!map_source && !map.Seen(x, y))) return false;
   const sim::GridSpec& g = map.grid();
   constexpr int kDx[4] = {1, -1, 0, 0}, kDy[4] = {0, 0, 1, -1};
   for (int k = 0; k < 4; ++k) {
     const int nx = x + kDx[k], ny = y + kDy[k];
-    if (g.Contains(nx, ny) && !map.Seen(nx, ny) && map.State(nx, ny) != CellState::kOccupied) return true;
+    if (!g.Contains(nx, ny)) continue;
+    const CellState s = map.State(nx, ny);
+    if (map_source ? s == CellState::kUnknown : (!map.Seen(nx, ny) && s != CellState::kOccupied)) return true;
   }
   return false;
 }
@@ -33,7 +35,7 @@ bool InView(const RobotMap& map, int ax, int ay, int bx, int by) {
 
 // Uncovered, unoccupied area within the radius of p and in view of it: what the robot could
 // cover from there. Without the view test, the unknown inside and behind walls would count.
-double ViewGain(const RobotMap& map, sim::Vec2 p, double radius_m) {
+double ViewGain(const RobotMap& map, sim::Vec2 p, double radius_m, bool unknown_only) {
   const sim::GridSpec& g = map.grid();
   const int r = static_cast<int>(std::ceil(radius_m / g.resolution_m));
   const int cx = g.CellX(p.x), cy = g.CellY(p.y);
@@ -42,7 +44,8 @@ double ViewGain(const RobotMap& map, sim::Vec2 p, double radius_m) {
     for (int x = cx - r; x <= cx + r; ++x) {
       if (!g.Contains(x, y)) continue;
       const sim::Vec2 c = g.Center(x, y);
-      if (sim::Norm(c - p) > radius_m || map.Seen(x, y) || map.State(x, y) == CellState::kOccupied) continue;
+      if (sim::Norm(c - p) > radius_m || map.State(x, y) == CellState::kOccupied) continue;
+      if (unknown_only ? map.State(x, y) != CellState::kUnknown : map.Seen(x, y)) continue;
       if (InView(map, cx, cy, x, y)) ++unknown;
     }
   return unknown * g.CellArea();
@@ -61,10 +64,11 @@ std::vector<Frontier> ExtractFrontiers(const RobotMap& map, const FrontierParams
   const int wx = x1 - x0 + 1, wy = y1 - y0 + 1;
   std::vector<Frontier> out;
   if (wx <= 0 || wy <= 0) return out;
+  const bool map_source = params.source == "map";
   // 0: not a frontier cell, 1: frontier cell not yet clustered, 2: clustered.
   std::vector<std::uint8_t> mark(static_cast<std::size_t>(wx) * wy, 0);
   for (int y = y0; y <= y1; ++y)
-    for (int x = x0; x <= x1; ++x) mark[static_cast<std::size_t>(y - y0) * wx + (x - x0)] = IsFrontierCell(map, x, y);
+    for (int x = x0; x <= x1; ++x) mark[static_cast<std::size_t>(y - y0) * wx + (x - x0)] = IsFrontierCell(map, x, y, map_source);
   const int max_extent_cells = std::max(1, static_cast<int>(params.max_extent_m / g.resolution_m));
   std::vector<std::pair<int, int>> cluster, stack;
   for (int sy = 0; sy < wy; ++sy)
@@ -105,7 +109,7 @@ std::vector<Frontier> ExtractFrontiers(const RobotMap& map, const FrontierParams
           f.goal = c;
         }
       }
-      f.unknown_m2 = ViewGain(map, f.goal, params.gain_radius_m);
+      f.unknown_m2 = ViewGain(map, f.goal, params.gain_radius_m, map_source);
       out.push_back(f);
     }
   return out;

@@ -6,6 +6,7 @@
 // nearest its centroid) and an expected gain.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "planner/robot_map.h"
@@ -23,12 +24,17 @@ struct FrontierParams {
   int min_cells = 4;            // smaller clusters are noise
   double max_extent_m = 6.0;    // larger clusters are split so that each frontier is local
   double gain_radius_m = 4.0;   // the coverage radius: what the robot would see from there
+  // "coverage": the edge of the covered area, gain = uncovered area (the coverage planners);
+  // "map": the edge of the known map, gain = unknown area (classic exploration, as HFE and NBV
+  // are in the works they come from).
+  std::string source = "coverage";
 };
 
 // Uncovered, unoccupied area within radius_m of p and in view of it (no occupied cell on the
 // line between the centres): what the robot could cover from p. The unknown inside and behind
 // walls does not count.
-double ViewGain(const RobotMap& map, sim::Vec2 p, double radius_m);
+// With unknown_only, only the area not yet mapped counts.
+double ViewGain(const RobotMap& map, sim::Vec2 p, double radius_m, bool unknown_only = false);
 
 // Every frontier of the map; with `lo`/`hi`, only frontier cells inside that box.
 std::vector<Frontier> ExtractFrontiers(const RobotMap& map, const FrontierParams& params);

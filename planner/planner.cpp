@@ -73,6 +73,8 @@ void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
   r.Add(k + "nbv.cost_lambda", &c.nbv.cost_lambda, 0, 10, "NBV score = gain * exp(-lambda * distance)");
   r.Add(k + "nbv.reach_m", &c.nbv.reach_m, 0.1, 20, "NBV viewpoint reached within this");
   r.Add(k + "nbv.min_gain_m2", &c.nbv.min_gain_m2, 0, 1000, "below this NBV picks a random viewpoint");
+  r.Add(k + "hfe.frontiers", &c.hfe.frontiers, {"map", "coverage"}, "HFE's frontiers: of the known map (classic) or of the covered area");
+  r.Add(k + "nbv.gain", &c.nbv.gain, {"map", "coverage"}, "NBV's view gain: unmapped area (classic) or uncovered area");
   r.Add(k + "hfe.reach_m", &c.hfe.reach_m, 0.1, 50, "HFE frontier reached within this");
   r.Add(k + "exec.cycle_s", &c.exec.cycle_s, 0.05, 60, "planning period");
   r.Add(k + "exec.min_cycle_s", &c.exec.min_cycle_s, 0, 60, "shortest time between cycles, even when replanning early");
@@ -96,6 +98,7 @@ Planner::Planner(const PlannerConfig& config, const sim::World& world, std::uint
     : config_(config),
       robot_(world.params().robot),
       lidar_range_m_(world.params().lidar.range_m),
+      terrain_sensor_(world.params().terrain_sensor),
       map_(world.scenario().bounds_min - sim::Vec2{2, 2}, world.scenario().bounds_max + sim::Vec2{2, 2}, config.map),
       rng_(seed, "planner") {}
 
@@ -238,6 +241,39 @@ PolicyEval Planner::EvaluateGlobal(const sim::EpisodeState& state, const CostGri
   return e;
 }
 
+PolicyEval Planner::FallbackGlobal(const sim::EpisodeState& state) {
+  PolicyEval e;
+  const sim::Vec2 r = state.estimated_pose.position();
+  const sim::GridSpec& mg = map_.grid();
+  // Optimistic, as exploration planners are: unknown cells may be crossed, at a cost.
+  CostParams optimistic = config_.cost;
+  optimistic.unknown_passable = true;
+  const CostGrid costs(map_, state.terrain_belief, terrain_sensor_, optimistic, mg.origin,
+                       mg.origin + sim::Vec2{mg.nx * mg.resolution_m, mg.ny * mg.resolution_m});
+  const GridDistances distances = Dijkstra(costs, r);
+  const sim::GridSpec& g = costs.grid();
+  double best = 0.0;
+  sim::Vec2 target;
+  for (const GraphNode& n : irm_.nodes()) {
+    if (!n.alive || n.kind != NodeKind::kFrontier || Blacklisted(n.p, now_s_)) continue;
+    const std::int64_t c = ReachableCellNear(g, distances, n.p, config_.global_irm.reach_tolerance_m);
+    if (c < 0) continue;
+    const double length = distances.length[static_cast<std::size_t>(c)];
+    const double utility = n.gain_m2 * std::pow(config_.global.discount, length / config_.global.step_m);
+    if (utility > best) {
+      best = utility;
+      e.frontier = n.id;
+      e.goal = n.p;
+      target = g.Center(static_cast<int>(c % g.nx), static_cast<int>(c / g.nx));
+    }
+  }
+  if (e.frontier < 0 || sim::Norm(target - r) < config_.exec.goal_reach_m) return e;
+  e.utility = best;
+  e.found = PlanTo(state, costs, {target}, e, 0.0);
+  if (e.found) e.route = {target};
+  return e;
+}
+
 void Planner::Activate(PolicyKind kind, const PolicyEval& eval) {
   if (active_ == PolicyKind::kLocal && kind == PolicyKind::kGlobal) ++switches_l2g_;
   if (active_ == PolicyKind::kGlobal && kind == PolicyKind::kLocal) ++switches_g2l_;
@@ -264,7 +300,9 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
   costs_ = std::make_shared<const CostGrid>(map_, state.terrain_belief, sensor, config_.cost, r - sim::Vec2{half, half},
                                             r + sim::Vec2{half, half});
   const CostGrid& costs = *costs_;
-  const auto frontiers = ExtractFrontiers(map_, config_.frontier);
+  FrontierParams frontier_params = config_.frontier;
+  if (config_.kind == "hfe") frontier_params.source = config_.hfe.frontiers;
+  const auto frontiers = ExtractFrontiers(map_, frontier_params);
   const GridDistances distances = Dijkstra(costs, r);
   irm_.Apply(irm_.ComputeUpdates(map_, state.terrain_belief, sensor, r, frontiers, config_.global_irm, &costs, &distances));
 
@@ -347,7 +385,7 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
         const double dist = rng_.Uniform(1.5, config_.nbv.radius_m);
         const sim::Vec2 p = r + sim::Vec2{std::cos(a), std::sin(a)} * dist;
         if (costs.BlockedAt(p)) continue;
-        const double gain = ViewGain(map_, p, gr);
+        const double gain = ViewGain(map_, p, gr, config_.nbv.gain == "map");
         best_gain = std::max(best_gain, gain);
         candidates.emplace_back(gain * std::exp(-config_.nbv.cost_lambda * dist), p);
       }
@@ -365,6 +403,28 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
     has_nbv_goal_ = e.found;
     nbv_goal_ = e.goal;
     if (e.found) chosen = PolicyKind::kLocal;
+  }
+  if (chosen == PolicyKind::kNone && kind != "nbv" && irm_.alive_frontiers() > 0) {
+    // Frontiers remain but the graph reaches none inside the window (they were seen from afar
+    // and never linked, say): route to the best of them over a cost grid of the whole map.
+    d.global = FallbackGlobal(state);
+    if (d.global.found) {
+      chosen = PolicyKind::kGlobal;
+      d.reason = "whole_map";
+      if (kind != "mldm") {
+        committed_frontier_ = d.global.frontier;
+        committed_goal_ = d.global.goal;
+      }
+    }
+  }
+  if (chosen == PolicyKind::kNone && kind != "nbv" && irm_.alive_frontiers() > 0 && !blacklist_.empty()) {
+    // Every frontier left has failed once: forgive them all and try again, rather than stop.
+    blacklist_.clear();
+    d.global = FallbackGlobal(state);
+    if (d.global.found) {
+      chosen = PolicyKind::kGlobal;
+      d.reason = "whole_map_retry";
+    }
   }
   if (chosen == PolicyKind::kNone) d.reason = "none";
   d.chosen = chosen;
@@ -496,7 +556,16 @@ sim::VelocityCommand Planner::Track(const sim::World& world, const sim::EpisodeS
   }
   if (now < backoff_until_s_) return Guard(state, {-config_.exec.backoff_speed_mps, 0.0});
 
-  if (path_.empty()) return Guard(state, {0.0, config_.exec.recovery_turn_rps});  // look around for a way
+  if (path_.empty()) {
+    // No plan: look around for a way by turning in place; where the robot is too near something
+    // to turn, first move along its heading toward the side with more room.
+    const sim::VelocityCommand turn{0.0, config_.exec.recovery_turn_rps};
+    const sim::VelocityCommand g = Guard(state, turn);
+    if (g.v_mps == turn.v_mps && g.omega_rps == turn.omega_rps) return g;
+    double front = INFINITY, back = INFINITY;
+    for (const sim::Vec2 p : ScanPoints(state.scan)) (p.x >= 0 ? front : back) = std::min(p.x >= 0 ? front : back, sim::Norm(p));
+    return Guard(state, {front >= back ? config_.exec.backoff_speed_mps : -config_.exec.backoff_speed_mps, 0.0});
+  }
   if (sim::Norm(path_.back() - pose.position()) < config_.exec.goal_reach_m) {
     path_.clear();
     next_cycle_s_ = 0.0;  // plan again at once

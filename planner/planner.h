@@ -47,10 +47,12 @@ struct NbvParams {
   double cost_lambda = 0.15;  // score = gain * exp(-lambda * path cost)
   double reach_m = 1.5;
   double min_gain_m2 = 2.0;
+  std::string gain = "map";  // "map": unmapped area in view (Bircher et al.), or "coverage": uncovered
 };
 
 struct HfeParams {
   double reach_m = 2.0;
+  std::string frontiers = "map";  // "map" (Umari and Mukhopadhyay's frontiers) or "coverage"
 };
 
 struct ExecParams {
@@ -144,6 +146,8 @@ class Planner final : public Controller {
   PolicyEval EvaluateLocal(const sim::EpisodeState& state, const CostGrid& costs);
   PolicyEval EvaluateGlobal(const sim::EpisodeState& state, const CostGrid& costs, const GridDistances& distances,
                             const GlobalIrm::Paths& paths, int forced_frontier);
+  // The global policy over a cost grid of the whole map, when the graph offers nothing.
+  PolicyEval FallbackGlobal(const sim::EpisodeState& state);
   bool PlanTo(const sim::EpisodeState& state, const CostGrid& costs, const std::vector<sim::Vec2>& route, PolicyEval& eval,
               double risk_beyond);
   void Score(PolicyEval& e, const std::deque<std::pair<double, bool>>& history, double now) const;
@@ -156,6 +160,7 @@ class Planner final : public Controller {
   PlannerConfig config_;
   sim::RobotParams robot_;
   double lidar_range_m_;
+  sim::TerrainSensorParams terrain_sensor_;
   RobotMap map_;
   GlobalIrm irm_;
   sim::Rng rng_;
