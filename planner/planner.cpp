@@ -302,7 +302,12 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
   const CostGrid& costs = *costs_;
   FrontierParams frontier_params = config_.frontier;
   if (config_.kind == "hfe") frontier_params.source = config_.hfe.frontiers;
-  const auto frontiers = ExtractFrontiers(map_, frontier_params);
+  auto frontiers = ExtractFrontiers(map_, frontier_params);
+  // Once the map has no frontier left, what remains to do is covering it.
+  if (frontier_params.source != "coverage" && frontiers.empty()) {
+    frontier_params.source = "coverage";
+    frontiers = ExtractFrontiers(map_, frontier_params);
+  }
   const GridDistances distances = Dijkstra(costs, r);
   irm_.Apply(irm_.ComputeUpdates(map_, state.terrain_belief, sensor, r, frontiers, config_.global_irm, &costs, &distances));
 
@@ -379,16 +384,26 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
       d.reason = "committed";
     } else {
       const double gr = config_.frontier.gain_radius_m;
-      double best_gain = 0.0;
+      std::vector<std::pair<sim::Vec2, double>> views;  // viewpoint, distance
       for (int i = 0; i < config_.nbv.samples; ++i) {
         const double a = rng_.Uniform(-std::numbers::pi, std::numbers::pi);
         const double dist = rng_.Uniform(1.5, config_.nbv.radius_m);
         const sim::Vec2 p = r + sim::Vec2{std::cos(a), std::sin(a)} * dist;
-        if (costs.BlockedAt(p)) continue;
-        const double gain = ViewGain(map_, p, gr, config_.nbv.gain == "map");
-        best_gain = std::max(best_gain, gain);
-        candidates.emplace_back(gain * std::exp(-config_.nbv.cost_lambda * dist), p);
+        if (!costs.BlockedAt(p)) views.emplace_back(p, dist);
       }
+      double best_gain = 0.0;
+      auto score = [&](bool unknown_only) {
+        candidates.clear();
+        best_gain = 0.0;
+        for (const auto& [p, dist] : views) {
+          const double gain = ViewGain(map_, p, gr, unknown_only);
+          best_gain = std::max(best_gain, gain);
+          candidates.emplace_back(gain * std::exp(-config_.nbv.cost_lambda * dist), p);
+        }
+      };
+      score(config_.nbv.gain == "map");
+      // Nothing left to map nearby: what remains is covering it.
+      if (best_gain < config_.nbv.min_gain_m2 && config_.nbv.gain == "map") score(false);
       // Nothing worth seeing nearby: NBV has no global layer, so it wanders to a random viewpoint.
       if (best_gain < config_.nbv.min_gain_m2)
         for (auto& c : candidates) c.first = rng_.Uniform();
