@@ -15,7 +15,7 @@
 namespace mldm::planner {
 
 struct CostParams {
-  double hard_clearance_m = 0.55;   // centre closer than this to an occupied cell's centre: blocked
+  double hard_clearance_m = 0.65;   // centre closer than this to an occupied cell's centre: blocked (half the width, 0.35, plus half a cell: a wall face lies anywhere in its cell, plus 0.05)
   double soft_clearance_m = 1.2;    // closer than this: penalized
   double clearance_weight = 1.5;    // penalty at the hard limit, falling linearly to 0 at the soft one
   double risk_weight = 4.0;         // cost multiplier per unit of CVaR risk
@@ -40,6 +40,8 @@ class CostGrid {
   float Risk(int ix, int iy) const { return risk_[grid_.Index(ix, iy)]; }
   float RiskAt(sim::Vec2 p) const;
   float ClearanceAt(sim::Vec2 p) const;  // metres to the nearest occupied cell centre
+  // Blocks every cell whose centre lies within radius_m of p (a place found impassable).
+  void Block(sim::Vec2 p, double radius_m);
 
  private:
   sim::GridSpec grid_;

@@ -91,6 +91,9 @@ void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
   r.Add(k + "exec.blacklist_radius_m", &c.exec.blacklist_radius_m, 0, 20, "radius around a failed goal");
   r.Add(k + "exec.progress_timeout_s", &c.exec.progress_timeout_s, 1, 600, "a global target not approached within this is blacklisted");
   r.Add(k + "exec.progress_m", &c.exec.progress_m, 0, 50, "approach that counts as progress");
+  r.Add(k + "exec.stuck_time_s", &c.exec.stuck_time_s, 1, 600, "within stuck_radius_m this long with a plan: the way ahead is marked impassable");
+  r.Add(k + "exec.stuck_radius_m", &c.exec.stuck_radius_m, 0.1, 50, "see stuck_time_s");
+  r.Add(k + "exec.nogo_radius_m", &c.exec.nogo_radius_m, 0.1, 5, "radius of a place marked impassable");
   r.Add(k + "exec.recovery_turn_rps", &c.exec.recovery_turn_rps, 0, 5, "turn rate when no policy exists");
 }
 
@@ -248,8 +251,9 @@ PolicyEval Planner::FallbackGlobal(const sim::EpisodeState& state) {
   // Optimistic, as exploration planners are: unknown cells may be crossed, at a cost.
   CostParams optimistic = config_.cost;
   optimistic.unknown_passable = true;
-  const CostGrid costs(map_, state.terrain_belief, terrain_sensor_, optimistic, mg.origin,
-                       mg.origin + sim::Vec2{mg.nx * mg.resolution_m, mg.ny * mg.resolution_m});
+  CostGrid costs(map_, state.terrain_belief, terrain_sensor_, optimistic, mg.origin,
+                 mg.origin + sim::Vec2{mg.nx * mg.resolution_m, mg.ny * mg.resolution_m});
+  for (const auto& [p, until] : nogo_) costs.Block(p, config_.exec.nogo_radius_m);
   const GridDistances distances = Dijkstra(costs, r);
   const sim::GridSpec& g = costs.grid();
   double best = 0.0;
@@ -297,14 +301,18 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
   const sim::Vec2 r = state.estimated_pose.position();
   const sim::TerrainSensorParams& sensor = world.params().terrain_sensor;
   const double half = config_.exec.window_m / 2;
-  costs_ = std::make_shared<const CostGrid>(map_, state.terrain_belief, sensor, config_.cost, r - sim::Vec2{half, half},
-                                            r + sim::Vec2{half, half});
+  std::erase_if(nogo_, [&](const auto& b) { return b.second <= now; });
+  auto grid = std::make_shared<CostGrid>(map_, state.terrain_belief, sensor, config_.cost, r - sim::Vec2{half, half},
+                                         r + sim::Vec2{half, half});
+  for (const auto& [p, until] : nogo_) grid->Block(p, config_.exec.nogo_radius_m);
+  costs_ = std::move(grid);
   const CostGrid& costs = *costs_;
   FrontierParams frontier_params = config_.frontier;
   if (config_.kind == "hfe") frontier_params.source = config_.hfe.frontiers;
   auto frontiers = ExtractFrontiers(map_, frontier_params);
   // Once the map has no frontier left, what remains to do is covering it.
-  if (frontier_params.source != "coverage" && frontiers.empty()) {
+  const auto worth = [&](const Frontier& f) { return f.unknown_m2 >= config_.global_irm.min_gain_m2; };
+  if (frontier_params.source != "coverage" && std::none_of(frontiers.begin(), frontiers.end(), worth)) {
     frontier_params.source = "coverage";
     frontiers = ExtractFrontiers(map_, frontier_params);
   }
@@ -455,6 +463,27 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
 
 void Planner::Watchdog(const Decision& d, sim::Vec2 r, double now) {
   const ExecParams& x = config_.exec;
+  // Stuck in place with a plan (a passage the map shows open but the robot cannot pass): the
+  // stretch of x_A* just ahead is marked impassable for a while, and the goal given up.
+  if (sim::Norm(r - stuck_ref_) > x.stuck_radius_m || d.chosen == PolicyKind::kNone) {
+    stuck_ref_ = r;
+    stuck_since_s_ = now;
+  } else if (now - stuck_since_s_ >= x.stuck_time_s) {
+    double along = 0.0;
+    sim::Vec2 ahead = path_.empty() ? goal_ : path_.back();
+    for (std::size_t i = 1; i < path_.size(); ++i) {
+      along += sim::Norm(path_[i] - path_[i - 1]);
+      if (along >= 1.0 + x.nogo_radius_m) {
+        ahead = path_[i];
+        break;
+      }
+    }
+    if (sim::Norm(ahead - r) > x.nogo_radius_m) nogo_.emplace_back(ahead, now + x.blacklist_s);
+    blacklist_.emplace_back(goal_, now + x.blacklist_s);
+    if (d.chosen == PolicyKind::kGlobal) blacklist_.emplace_back(d.global.goal, now + x.blacklist_s);
+    stuck_ref_ = r;
+    stuck_since_s_ = now;
+  }
   if (d.chosen != PolicyKind::kGlobal) return;
   double remaining = 0.0;
   sim::Vec2 prev = r;
@@ -522,7 +551,7 @@ std::vector<nlohmann::json> Planner::LogRecords() const {
 }
 
 sim::VelocityCommand Planner::Guard(const sim::EpisodeState& state, sim::VelocityCommand cmd) const {
-  const auto points = ScanPoints(state.scan);
+  auto points = ScanPoints(state.scan);
   double hx = 0, hy = 0;
   // Predict the motion in the robot's frame (the scan's frame) and test each pose's footprint.
   auto safe = [&](const sim::VelocityCommand& c) {
@@ -550,26 +579,68 @@ sim::VelocityCommand Planner::Guard(const sim::EpisodeState& state, sim::Velocit
     for (const auto& o : options)
       if (safe(o)) return o;
   }
-  return {-config_.exec.backoff_speed_mps, 0.0};
+  // Already touching, or range noise puts points inside the footprint: judge the motions by the
+  // points outside it now, the caller's first; failing that, the one that frees most points.
+  const double b = config_.exec.backoff_speed_mps;
+  const sim::VelocityCommand escapes[] = {cmd, {-b, 0.0}, {b, 0.0}, {-b, turn_rate}, {-b, -turn_rate}, {b, turn_rate}, {b, -turn_rate}};
+  {
+    const auto all = points;
+    std::erase_if(points, [&](sim::Vec2 p) { return std::fabs(p.x) < hx && std::fabs(p.y) < hy; });
+    if (points.size() < all.size())
+      for (const auto& o : escapes)
+        if (safe(o)) return o;
+    points = all;
+  }
+  auto inside = [&](const sim::VelocityCommand& c) {
+    const double dt = config_.exec.safety_horizon_s / 2;
+    const double phi = 0.5 * c.omega_rps * dt;
+    const sim::Pose2 q{c.v_mps * std::cos(phi) * dt, c.v_mps * std::sin(phi) * dt, c.omega_rps * dt};
+    const double cs = std::cos(q.theta), sn = std::sin(q.theta);
+    int count = 0;
+    for (const sim::Vec2 p : points) {
+      const double dx = p.x - q.x, dy = p.y - q.y;
+      count += std::fabs(cs * dx + sn * dy) < hx && std::fabs(-sn * dx + cs * dy) < hy;
+    }
+    return count;
+  };
+  const sim::VelocityCommand* best = &escapes[0];
+  int fewest = inside(*best);
+  for (const auto& o : escapes)
+    if (const int n = inside(o); n < fewest) {
+      fewest = n;
+      best = &o;
+    }
+  return *best;
 }
 
 sim::VelocityCommand Planner::Track(const sim::World& world, const sim::EpisodeState& state) {
   const sim::Pose2 pose = state.estimated_pose;
   const double now = state.time_s(world);
-  // Stall: commanded to move, wheels still (pushing against something). Back off a little.
+  // Stall: commanded to move for stall_time_s, yet the estimated pose has hardly changed
+  // (pushing against something, wedged). Back off a little.
   const bool commanded = std::fabs(last_command_.v_mps) > 0.05 || std::fabs(last_command_.omega_rps) > 0.05;
-  const bool still = std::fabs(state.odometry.v_mps) < 0.02 && std::fabs(state.odometry.omega_rps) < 0.02;
-  if (commanded && still) {
-    if (stalled_since_s_ < 0.0) stalled_since_s_ = now;
-    if (now - stalled_since_s_ >= config_.exec.stall_time_s) {
+  if (!commanded || stalled_since_s_ < 0.0) {
+    stalled_since_s_ = commanded ? now : -1.0;
+    stall_ref_ = pose;
+  } else if (now - stalled_since_s_ >= config_.exec.stall_time_s) {
+    const bool moved = sim::Norm(pose.position() - stall_ref_.position()) > 0.05 ||
+                       std::fabs(sim::WrapAngle(pose.theta - stall_ref_.theta)) > 0.05;
+    if (!moved && now >= backoff_until_s_) {
       backoff_until_s_ = now + config_.exec.backoff_time_s;
-      stalled_since_s_ = -1.0;
+      ++stalls_;  // each stall in a row tries the next escape motion
       next_cycle_s_ = backoff_until_s_;  // plan afresh once free
     }
-  } else {
-    stalled_since_s_ = -1.0;
+    stalled_since_s_ = now;
+    stall_ref_ = pose;
   }
-  if (now < backoff_until_s_) return Guard(state, {-config_.exec.backoff_speed_mps, 0.0});
+  if (now < backoff_until_s_) {
+    // Straight back first; when that stalls too (wedged at an angle), back off turning either
+    // way, then forward the same ways, then turn in place.
+    const double b = config_.exec.backoff_speed_mps, w = config_.exec.recovery_turn_rps;
+    const sim::VelocityCommand escapes[] = {{-b, 0}, {-b, w}, {-b, -w}, {b, 0}, {b, w}, {b, -w}, {0, w}, {0, -w}};
+    return Guard(state, escapes[(stalls_ - 1) % 8]);
+  }
+  if (stalls_ > 0 && now - backoff_until_s_ > 5.0) stalls_ = 0;  // free for a while: start over
 
   if (path_.empty()) {
     // No plan: look around for a way by turning in place; where the robot is too near something

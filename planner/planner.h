@@ -74,6 +74,11 @@ struct ExecParams {
   // which has not shortened by progress_m within progress_timeout_s is blacklisted.
   double progress_timeout_s = 15.0;
   double progress_m = 1.0;
+  // The stuck watchdog: within stuck_radius_m for stuck_time_s with a plan, the stretch of x_A*
+  // just ahead is marked impassable (nogo_radius_m) for blacklist_s and the goal blacklisted.
+  double stuck_time_s = 20.0;
+  double stuck_radius_m = 2.0;
+  double nogo_radius_m = 0.6;
 };
 
 struct PlannerConfig {
@@ -182,14 +187,19 @@ class Planner final : public Controller {
   std::shared_ptr<std::vector<Decision>> recorded_;
   sim::VelocityCommand last_command_;
   std::shared_ptr<const CostGrid> costs_;  // the latest cycle's cost grid (immutable, shared by copies)
-  double stalled_since_s_ = -1.0;
+  double stalled_since_s_ = -1.0;  // the stall check's window: since then,
+  sim::Pose2 stall_ref_;            // from this pose
   double backoff_until_s_ = -1.0;
+  int stalls_ = 0;  // stalls in a row (the escape motion to try next)
   double guarded_since_s_ = -1.0;
   double now_s_ = 0.0;             // time of the current cycle  // the safety layer has been overriding the plan since then
   sim::Vec2 goal_;                 // the end of the current plan
   sim::Vec2 blocked_goal_;         // the goal of the last plan the safety layer stopped
   int blocked_count_ = 0;
   std::vector<std::pair<sim::Vec2, double>> blacklist_;  // goals that failed, until a time
+  std::vector<std::pair<sim::Vec2, double>> nogo_;       // places found impassable, until a time
+  sim::Vec2 stuck_ref_;
+  double stuck_since_s_ = 0.0;
   int watched_frontier_ = -1;      // the progress watchdog's target,
   double watched_best_m_ = 0.0;    // the shortest route to it so far,
   double watched_since_s_ = 0.0;   // and when that was
