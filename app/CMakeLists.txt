@@ -1,2 +1,2 @@
-add_executable(mldm-ast main.cpp)
-target_link_libraries(mldm-ast PRIVATE mldm::search CLI11::CLI11)
+add_executable(mldm-ast main.cpp evaluate.cpp)
+target_link_libraries(mldm-ast PRIVATE mldm::search CLI11::CLI11 TBB::tbb)

@@ -18,6 +18,8 @@
 #include "sim/input.h"
 #include "sim/render.h"
 #include "sim/world.h"
+#include "app/configuration.h"
+#include "app/evaluate.h"
 
 namespace {
 
@@ -51,33 +53,6 @@ struct ExploreArgs {
   bool json = false;
 };
 
-inline constexpr const char* kConfigFormat = "mldm-ast/config@1";
-
-// The whole configuration: simulator and planner parameters, from defaults, a file, then --set.
-struct Configuration {
-  sim::SimParams sim;
-  planner::PlannerConfig planner;
-  sim::ConfigRegistry registry;
-  Configuration() {
-    sim::RegisterSimParams(registry, sim);
-    planner::RegisterPlannerConfig(registry, planner);
-  }
-  Configuration(const Configuration&) = delete;
-  void Load(const std::string& file, const std::vector<std::string>& sets) {
-    if (!file.empty()) {
-      nlohmann::json doc = sim::ReadJsonFile(file);
-      const sim::JsonNode root(doc, file);
-      root.RequireObject();
-      if (!root.Has("format") || root.At("format").String() != kConfigFormat)
-        throw sim::InputError(file, "format", root.Has("format") ? root.At("format").ValueText() : "",
-                              std::string("expected \"") + kConfigFormat + "\"");
-      doc.erase("format");
-      registry.Load(doc, file);
-    }
-    for (const auto& s : sets) registry.Set(s);
-    sim.Validate();
-  }
-};
 
 int Explore(const ExploreArgs& a) {
   if (!(a.minutes > 0.0) || !std::isfinite(a.minutes) || a.minutes > 24 * 60)
@@ -224,6 +199,19 @@ int main(int argc, char** argv) {
   scenario->add_option("--out,-o", s_out, "Write the expanded scenario (mldm-ast/scenario@1) here");
   scenario->add_flag("--json", s_json, "Print one JSON line");
 
+  EvaluateArgs ev;
+  auto* evaluate = app.add_subcommand("evaluate", "Run every planner on every scenario over several seeds: the paper's table and coverage curves");
+  evaluate->add_option("--scenarios", ev.scenarios, "Scenarios (comma-separated)")->delimiter(',')->capture_default_str();
+  evaluate->add_option("--planners", ev.planners, "Planners (comma-separated)")->delimiter(',')->capture_default_str();
+  evaluate->add_option("--seeds", ev.seeds, "Episode seeds (comma-separated)")->delimiter(',')->capture_default_str();
+  evaluate->add_option("--minutes", ev.minutes, "Simulated minutes per episode")->capture_default_str();
+  evaluate->add_option("--sample", ev.sample_s, "Seconds between points of the coverage curves")->capture_default_str();
+  evaluate->add_option("--threads", ev.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  evaluate->add_option("--config", ev.config, "Configuration file (mldm-ast/config@1)");
+  evaluate->add_option("--set", ev.sets, "Override one parameter: key=value (repeatable)");
+  evaluate->add_option("--out,-o", ev.out, "Output directory: table.md, evaluation.json, coverage-SCENARIO.png")->required();
+  evaluate->add_flag("--json", ev.json, "Print one JSON object");
+
   bool c_markdown = false;
   auto* config_cmd = app.add_subcommand("config", "Print every parameter with its default: a configuration file to start from");
   config_cmd->add_flag("--markdown", c_markdown, "Print the parameter table of docs/CONFIG.md instead");
@@ -245,6 +233,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (explore->parsed()) return Explore(ex);
+    if (evaluate->parsed()) return Evaluate(ev);
     if (render->parsed()) return Render(r_scenario, r_log, r_out, r_title, r_region, r_at);
     if (scenario->parsed()) return Scenario(s_scenario, s_out, s_json);
     if (config_cmd->parsed()) {

@@ -8,9 +8,11 @@ add_library(mldm_sim
   input.cpp
   params.cpp
   ray_grid.cpp
+  chart.cpp
   render.cpp
   rng.cpp
   scenario.cpp
+  stats.cpp
   terrain.cpp
   terrain_belief.cpp
   world.cpp

@@ -1,0 +1,43 @@
+// The whole configuration of a run: simulator and planner parameters, from their defaults, a
+// configuration file (mldm-ast/config@1, docs/CONFIG.md), then --set overrides.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "planner/planner.h"
+#include "sim/config.h"
+#include "sim/input.h"
+#include "sim/params.h"
+
+namespace mldm {
+
+inline constexpr const char* kConfigFormat = "mldm-ast/config@1";
+
+// The whole configuration: simulator and planner parameters, from defaults, a file, then --set.
+struct Configuration {
+  sim::SimParams sim;
+  planner::PlannerConfig planner;
+  sim::ConfigRegistry registry;
+  Configuration() {
+    sim::RegisterSimParams(registry, sim);
+    planner::RegisterPlannerConfig(registry, planner);
+  }
+  Configuration(const Configuration&) = delete;
+  void Load(const std::string& file, const std::vector<std::string>& sets) {
+    if (!file.empty()) {
+      nlohmann::json doc = sim::ReadJsonFile(file);
+      const sim::JsonNode root(doc, file);
+      root.RequireObject();
+      if (!root.Has("format") || root.At("format").String() != kConfigFormat)
+        throw sim::InputError(file, "format", root.Has("format") ? root.At("format").ValueText() : "",
+                              std::string("expected \"") + kConfigFormat + "\"");
+      doc.erase("format");
+      registry.Load(doc, file);
+    }
+    for (const auto& s : sets) registry.Set(s);
+    sim.Validate();
+  }
+};
+
+}  // namespace mldm

@@ -1,0 +1,208 @@
+#include "app/evaluate.h"
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <mutex>
+
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include "app/configuration.h"
+#include "planner/planner.h"
+#include "sim/chart.h"
+#include "sim/episode.h"
+#include "sim/stats.h"
+#include "sim/world.h"
+
+namespace mldm {
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void OnInterrupt(int) { g_interrupted.store(true); }
+
+struct EpisodeResult {
+  bool done = false;
+  double covered_m2 = 0.0, rate = 0.0, distance_m = 0.0, wall_s = 0.0;
+  int local_to_global = 0, global_to_local = 0, collisions = 0, hazards = 0;
+  std::vector<double> curve;  // covered m2 at 0, sample_s, 2 sample_s, ...
+};
+
+EpisodeResult RunOne(const sim::World& world, const planner::PlannerConfig& config, std::uint64_t seed, double minutes,
+                     double sample_s) {
+  EpisodeResult out;
+  const auto t0 = std::chrono::steady_clock::now();
+  planner::Planner stack(config, world, seed);
+  sim::EpisodeState s = sim::Reset(world, seed);
+  const auto ticks = static_cast<std::int64_t>(std::llround(minutes * 60.0 * world.params().tick_hz));
+  const auto every = std::max<std::int64_t>(1, std::llround(sample_s * world.params().tick_hz));
+  bool scanned = true;
+  out.curve.push_back(s.coverage.CoveredM2());
+  while (s.tick < ticks) {
+    if (g_interrupted.load(std::memory_order_relaxed)) return out;  // not done: left out of the table
+    if (s.alive) {
+      const sim::VelocityCommand cmd = stack.Command(world, s, scanned);
+      scanned = sim::Step(world, s, cmd).scanned;
+    } else {
+      ++s.tick;  // a lost robot covers nothing more; its curve stays flat to the end
+    }
+    if (s.tick % every == 0) out.curve.push_back(s.coverage.CoveredM2());
+  }
+  out.done = true;
+  out.covered_m2 = s.coverage.CoveredM2();
+  out.rate = out.covered_m2 / minutes;
+  out.distance_m = s.distance_m;
+  out.local_to_global = stack.switches_local_to_global();
+  out.global_to_local = stack.switches_global_to_local();
+  for (const auto& e : s.events) (e.kind == sim::EventKind::kCollision ? out.collisions : out.hazards) += 1;
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+std::string Cell(const sim::Interval& i, int decimals) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%.*f [%.*f, %.*f]", decimals, i.mean, decimals, i.lo, decimals, i.hi);
+  return buf;
+}
+
+}  // namespace
+
+int Evaluate(const EvaluateArgs& a) {
+  if (a.out.empty()) throw sim::InputError("--out", "", "", "give an output directory");
+  if (!(a.minutes > 0.0) || a.minutes > 24 * 60) throw sim::InputError("--minutes", "", std::to_string(a.minutes), "must be in (0, 1440]");
+  if (!(a.sample_s > 0.0)) throw sim::InputError("--sample", "", std::to_string(a.sample_s), "must be positive");
+  if (a.seeds.empty()) throw sim::InputError("--seeds", "", "", "give at least one seed");
+  Configuration config;
+  config.Load(a.config, a.sets);
+  std::vector<std::unique_ptr<const sim::World>> worlds;
+  for (const auto& name : a.scenarios) worlds.push_back(std::make_unique<const sim::World>(sim::LoadScenario(name), config.sim));
+  for (const auto& p : a.planners)
+    if (p != "mldm" && p != "hcp" && p != "nbv" && p != "hfe")
+      throw sim::InputError("--planners", "", p, "expected mldm, hcp, nbv or hfe");
+  std::error_code ec;
+  std::filesystem::create_directories(a.out, ec);
+  if (ec) throw sim::InputError(a.out, "--out", a.out, "cannot create the directory: " + ec.message());
+
+  struct Job {
+    std::size_t scenario, planner;
+    std::uint64_t seed;
+  };
+  std::vector<Job> jobs;
+  for (std::size_t si = 0; si < a.scenarios.size(); ++si)
+    for (std::size_t pi = 0; pi < a.planners.size(); ++pi)
+      for (std::uint64_t seed : a.seeds) jobs.push_back({si, pi, seed});
+  std::vector<EpisodeResult> results(jobs.size());
+
+  g_interrupted = false;
+  auto previous_int = std::signal(SIGINT, OnInterrupt);
+  auto previous_term = std::signal(SIGTERM, OnInterrupt);
+  std::mutex print;
+  std::atomic<int> finished{0};
+  const auto start = std::chrono::steady_clock::now();
+  {
+    const int threads = a.threads > 0 ? a.threads : static_cast<int>(tbb::info::default_concurrency());
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+    // One episode per task; each is a pure function of its inputs, so the thread count changes
+    // only the order in which they finish.
+    tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t i) {
+      const Job& j = jobs[i];
+      planner::PlannerConfig pc = config.planner;
+      pc.kind = a.planners[j.planner];
+      results[i] = RunOne(*worlds[j.scenario], pc, j.seed, a.minutes, a.sample_s);
+      if (!results[i].done) return;
+      const int n = ++finished;
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::lock_guard<std::mutex> lock(print);
+      std::fprintf(stderr, "[%d/%zu, %.0f s, about %.0f s left] %s %s seed %llu: %.0f m2\n", n, jobs.size(), elapsed,
+                   elapsed / n * static_cast<double>(jobs.size() - static_cast<std::size_t>(n)),
+                   a.scenarios[j.scenario].c_str(), a.planners[j.planner].c_str(),
+                   static_cast<unsigned long long>(j.seed), results[i].covered_m2);
+    });
+  }
+  std::signal(SIGINT, previous_int);
+  std::signal(SIGTERM, previous_term);
+  const bool interrupted = g_interrupted.load();
+
+  // The episodes, the table and the charts, from whatever finished.
+  nlohmann::json doc = {{"format", "mldm-ast/evaluation@1"}, {"minutes", a.minutes}, {"sample_s", a.sample_s},
+                        {"complete", !interrupted}, {"episodes", nlohmann::json::array()}, {"summary", nlohmann::json::array()}};
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const EpisodeResult& r = results[i];
+    if (!r.done) continue;
+    doc["episodes"].push_back({{"scenario", a.scenarios[jobs[i].scenario]}, {"planner", a.planners[jobs[i].planner]},
+                               {"seed", jobs[i].seed}, {"covered_m2", r.covered_m2}, {"rate_m2_per_min", r.rate},
+                               {"distance_m", r.distance_m}, {"collisions", r.collisions}, {"hazards", r.hazards},
+                               {"switches", {{"local_to_global", r.local_to_global}, {"global_to_local", r.global_to_local}}},
+                               {"wall_seconds", r.wall_s}, {"coverage_curve_m2", r.curve}});
+  }
+  std::string table = "| scenario | planner | episodes | rate (m2/min) | " + std::to_string(static_cast<int>(a.minutes)) +
+                      "-min coverage (m2) | collisions per episode |\n|---|---|---|---|---|---|\n";
+  std::vector<std::string> charts;
+  for (std::size_t si = 0; si < a.scenarios.size(); ++si) {
+    sim::LineChart chart;
+    chart.title = a.scenarios[si] + ": covered area, mean and 95% interval over " + std::to_string(a.seeds.size()) + " seeds";
+    chart.x_label = "time (min)";
+    chart.y_label = "covered area (m2)";
+    for (std::size_t pi = 0; pi < a.planners.size(); ++pi) {
+      std::vector<double> rates, covers, collisions;
+      std::vector<const EpisodeResult*> done;
+      for (std::size_t i = 0; i < jobs.size(); ++i)
+        if (jobs[i].scenario == si && jobs[i].planner == pi && results[i].done) done.push_back(&results[i]);
+      for (const auto* r : done) {
+        rates.push_back(r->rate);
+        covers.push_back(r->covered_m2);
+        collisions.push_back(r->collisions);
+      }
+      if (done.empty()) continue;
+      const auto ri = sim::MeanInterval(rates), ci = sim::MeanInterval(covers), ki = sim::MeanInterval(collisions);
+      table += "| " + a.scenarios[si] + " | " + a.planners[pi] + " | " + std::to_string(done.size()) + " | " + Cell(ri, 1) +
+               " | " + Cell(ci, 0) + " | " + Cell(ki, 1) + " |\n";
+      doc["summary"].push_back({{"scenario", a.scenarios[si]}, {"planner", a.planners[pi]}, {"episodes", done.size()},
+                                {"rate_m2_per_min", {{"mean", ri.mean}, {"lo", ri.lo}, {"hi", ri.hi}}},
+                                {"covered_m2", {{"mean", ci.mean}, {"lo", ci.lo}, {"hi", ci.hi}}}});
+      sim::ChartSeries series;
+      series.name = a.planners[pi];
+      const std::size_t points = done.front()->curve.size();
+      for (std::size_t k = 0; k < points; ++k) {
+        std::vector<double> at;
+        for (const auto* r : done) at.push_back(r->curve[k]);
+        const auto iv = sim::MeanInterval(at);
+        series.x.push_back(static_cast<double>(k) * a.sample_s / 60.0);
+        series.y.push_back(iv.mean);
+        series.lo.push_back(iv.lo);
+        series.hi.push_back(iv.hi);
+      }
+      chart.series.push_back(std::move(series));
+    }
+    if (chart.series.empty()) continue;
+    const std::string path = (std::filesystem::path(a.out) / ("coverage-" + a.scenarios[si] + ".png")).string();
+    sim::WriteChart(chart, path);
+    charts.push_back(path);
+  }
+  const std::string table_path = (std::filesystem::path(a.out) / "table.md").string();
+  const std::string json_path = (std::filesystem::path(a.out) / "evaluation.json").string();
+  sim::WriteFileAtomic(table_path, [&](std::ostream& os) { os << table; });
+  sim::WriteFileAtomic(json_path, [&](std::ostream& os) { os << doc.dump(1) << '\n'; });
+  if (a.json) {
+    std::cout << nlohmann::json{{"table", table_path}, {"episodes", json_path}, {"charts", charts},
+                                {"complete", !interrupted}, {"summary", doc["summary"]}}
+                     .dump()
+              << '\n';
+  } else {
+    std::cout << table << "wrote " << table_path << ", " << json_path;
+    for (const auto& c : charts) std::cout << ", " << c;
+    std::cout << '\n';
+  }
+  if (interrupted) {
+    std::cerr << "mldm-ast: interrupted; the files hold the " << finished.load() << " episodes that finished\n";
+    return 130;
+  }
+  return 0;
+}
+
+}  // namespace mldm

@@ -1,0 +1,27 @@
+// `mldm-ast evaluate`: the paper's comparison. Runs every planner on every scenario over
+// several seeds, in parallel, and writes a table of coverage rate and final coverage (means
+// with 95% Student-t intervals), the coverage-versus-time curves, and one chart per scenario.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace mldm {
+
+struct EvaluateArgs {
+  std::vector<std::string> scenarios{"subway", "maze", "cave"};
+  std::vector<std::string> planners{"mldm", "hcp", "nbv", "hfe"};
+  std::vector<std::uint64_t> seeds{1, 2, 3, 4, 5};
+  double minutes = 20.0;
+  double sample_s = 10.0;  // the coverage curve's step
+  int threads = 0;         // 0: all cores
+  std::string config;
+  std::vector<std::string> sets;
+  std::string out;         // directory
+  bool json = false;
+};
+
+int Evaluate(const EvaluateArgs& args);
+
+}  // namespace mldm
