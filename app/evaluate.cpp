@@ -1,5 +1,6 @@
 #include "app/evaluate.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -159,7 +160,8 @@ int Evaluate(const EvaluateArgs& a) {
         collisions.push_back(r->collisions);
       }
       if (done.empty()) continue;
-      const auto ri = sim::MeanInterval(rates), ci = sim::MeanInterval(covers), ki = sim::MeanInterval(collisions);
+      auto ri = sim::MeanInterval(rates), ci = sim::MeanInterval(covers), ki = sim::MeanInterval(collisions);
+      for (auto* iv : {&ri, &ci, &ki}) iv->lo = std::max(iv->lo, 0.0);  // none of these can be negative
       table += "| " + a.scenarios[si] + " | " + a.planners[pi] + " | " + std::to_string(done.size()) + " | " + Cell(ri, 1) +
                " | " + Cell(ci, 0) + " | " + Cell(ki, 1) + " |\n";
       doc["summary"].push_back({{"scenario", a.scenarios[si]}, {"planner", a.planners[pi]}, {"episodes", done.size()},
@@ -171,7 +173,8 @@ int Evaluate(const EvaluateArgs& a) {
       for (std::size_t k = 0; k < points; ++k) {
         std::vector<double> at;
         for (const auto* r : done) at.push_back(r->curve[k]);
-        const auto iv = sim::MeanInterval(at);
+        auto iv = sim::MeanInterval(at);
+        iv.lo = std::max(iv.lo, 0.0);
         series.x.push_back(static_cast<double>(k) * a.sample_s / 60.0);
         series.y.push_back(iv.mean);
         series.lo.push_back(iv.lo);

@@ -6,6 +6,7 @@ add_library(mldm_planner
   global_irm.cpp
   kinodynamic.cpp
   local_policy.cpp
+  mldm.cpp
   planner.cpp
   robot_map.cpp
 )

@@ -123,11 +123,9 @@ sim::VelocityCommand Planner::Command(const sim::World& world, const sim::Episod
 }
 
 void Planner::Score(PolicyEval& e, const std::deque<std::pair<double, bool>>& history, double now) const {
-  int h = 0;
-  for (const auto& [t, found] : history) h += (found && now - t <= config_.mldm.history_window_s) ? 1 : 0;
+  const int h = PolicyHistory(history, now, config_.mldm.history_window_s);
   e.history = h;
-  // Eq. 8 with the guards of docs/PLANNER.md: J and D are floored, a policy not found has P = 0.
-  e.p_hat = e.found ? h / (std::max(e.risk, config_.mldm.j_floor) * std::max(e.discrepancy, config_.mldm.d_floor)) : 0.0;
+  e.p_hat = PHat({e.found, e.utility, e.risk, e.discrepancy}, h, config_.mldm);
 }
 
 bool Planner::Blacklisted(sim::Vec2 p, double now) const {
@@ -337,20 +335,11 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
     prune(global_history_);
     Score(d.local, local_history_, now);
     Score(d.global, global_history_, now);
-    // Algorithm 1: argmax of P_hat * U, then the J_max / D_max override to the other policy.
-    if (d.local.found && d.global.found) {
-      chosen = d.local.p_hat * d.local.utility >= d.global.p_hat * d.global.utility ? PolicyKind::kLocal : PolicyKind::kGlobal;
-      d.reason = "argmax";
-      const PolicyEval& c = chosen == PolicyKind::kLocal ? d.local : d.global;
-      if (c.risk > config_.mldm.j_max || c.discrepancy > config_.mldm.d_max) {
-        d.reason = c.risk > config_.mldm.j_max ? "j_max" : "d_max";
-        chosen = chosen == PolicyKind::kLocal ? PolicyKind::kGlobal : PolicyKind::kLocal;
-      }
-    } else if (d.local.found || d.global.found) {
-      // Only one policy exists; the override has no other policy to switch to.
-      chosen = d.local.found ? PolicyKind::kLocal : PolicyKind::kGlobal;
-      d.reason = "only";
-    }
+    const Decided decided = Decide({d.local.found, d.local.utility, d.local.risk, d.local.discrepancy}, d.local.p_hat,
+                                   {d.global.found, d.global.utility, d.global.risk, d.global.discrepancy}, d.global.p_hat,
+                                   config_.mldm);
+    chosen = decided.choice == Choice::kLocal ? PolicyKind::kLocal : decided.choice == Choice::kGlobal ? PolicyKind::kGlobal : PolicyKind::kNone;
+    d.reason = decided.reason;
   } else if (kind == "hcp" || kind == "hfe") {
     const double reach = kind == "hcp" ? config_.hcp.reach_m : config_.hfe.reach_m;
     const auto paths = irm_.ShortestPaths(map_, r, config_.global.risk_weight, config_.global_irm, costs, distances);

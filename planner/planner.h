@@ -16,6 +16,7 @@
 #include "planner/global_irm.h"
 #include "planner/kinodynamic.h"
 #include "planner/local_policy.h"
+#include "planner/mldm.h"
 #include "planner/robot_map.h"
 #include "sim/config.h"
 #include "sim/rng.h"
@@ -29,13 +30,6 @@ struct GlobalPolicyParams {
   double min_distance_m = 0.0;  // frontiers nearer than this are left to the local policy (0: none)
 };
 
-struct MldmParams {
-  double history_window_s = 10.0;  // h counts the cycles in this window that found the policy
-  double j_max = 4.0;              // Algorithm 1's J_max (risk x metres)
-  double d_max = 4.0;              // Algorithm 1's D_max (metres, summed over the N points)
-  double j_floor = 0.05;           // J and D below these floors count as the floor: no division by zero
-  double d_floor = 0.1;
-};
 
 struct HcpParams {
   double reach_m = 3.0;  // a chosen global frontier is kept until the robot is this near

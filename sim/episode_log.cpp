@@ -11,6 +11,17 @@ TrajectorySample SampleOf(const World& world, const EpisodeState& s) {
   return {s.time_s(world), s.robot.pose, s.estimated_pose, s.robot.v_mps, s.coverage.CoveredM2()};
 }
 
+CoverageMap ReplayCoverage(const World& world, const EpisodeLog& log, double until_s) {
+  CoverageMap cov(world.coverage_grid());
+  std::vector<float> ranges(static_cast<std::size_t>(world.params().lidar.beams));
+  for (const auto& smp : log.samples) {
+    if (smp.time_s > until_s) break;
+    world.Scan(smp.truth, world.params().lidar.range_m, ranges);
+    cov.Update(smp.truth, ranges, world.params().coverage.radius_m);
+  }
+  return cov;
+}
+
 void CaptureCoverage(const EpisodeState& s, EpisodeLog& log) {
   const GridSpec& g = s.coverage.grid();
   log.coverage_grid = g;

@@ -8,7 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim/coverage.h"
 #include "sim/episode.h"
+#include "sim/world.h"
 
 namespace mldm::sim {
 
@@ -37,6 +39,10 @@ struct EpisodeLog {
 
 TrajectorySample SampleOf(const World& world, const EpisodeState& s);
 // Copies the coverage mask of `s` into the log.
+// The coverage up to `until_s`, replayed from the sampled true poses (one noiseless scan each,
+// as the simulator covers; samples are taken at every scan): with the parameters the episode
+// ran with, it equals the episode's own coverage then.
+CoverageMap ReplayCoverage(const World& world, const EpisodeLog& log, double until_s);
 void CaptureCoverage(const EpisodeState& s, EpisodeLog& log);
 
 void WriteEpisodeLog(const std::string& path, const EpisodeLog& log);  // atomic

@@ -1,5 +1,7 @@
 #include "sim/render.h"
 
+#include "sim/coverage.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -137,6 +139,15 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
       }
     const RiskModel& risk = world.params().terrain_sensor.risk;
     const bool same_grid = log && log->coverage_grid.nx == g.nx && log->coverage_grid.ny == g.ny;
+    // At a moment, the coverage then: replayed from the sampled poses, one true scan each, as
+    // the simulator covers (with the default sensor parameters).
+    std::vector<std::uint8_t> covered_then;
+    if (log && options.at_s >= 0.0) {
+      const CoverageMap cov = ReplayCoverage(world, *log, options.at_s);
+      covered_then.assign(g.size(), 0);
+      for (int y = 0; y < g.ny; ++y)
+        for (int x = 0; x < g.nx; ++x) covered_then[g.Index(x, y)] = cov.Covered(x, y) ? 1 : 0;
+    }
     for (int y = 0; y < g.ny; ++y) {
       auto* row = reinterpret_cast<std::uint32_t*>(data + static_cast<std::ptrdiff_t>(y) * stride);
       for (int x = 0; x < g.nx; ++x) {
@@ -146,7 +157,7 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
         if (free[i] || seen[i]) {
           color = world.terrain().IsLethal(c) ? kLethal : RiskColor(TrueRisk(world.terrain().FeaturesAt(c), risk));
           if (!free[i]) color = Mix(color, kUnreachable, 0.6);  // seen through a fence, unreachable
-          if (same_grid && log->covered[i]) color = Mix(color, kCovered, 0.45);
+          if (!covered_then.empty() ? covered_then[i] != 0 : same_grid && log->covered[i] != 0) color = Mix(color, kCovered, 0.45);
         } else if (under_solid[i]) {
           color = kFree;
         }
@@ -373,9 +384,14 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
     std::string title = options.title.empty() ? sc.name : options.title;
     char buf[256];
     if (log && !log->samples.empty()) {
-      const auto& last = log->samples.back();
+      const TrajectorySample* last_p = &log->samples.back();
+      if (options.at_s >= 0.0)
+        for (const auto& smp : log->samples)
+          if (smp.time_s <= options.at_s) last_p = &smp;
+      const auto& last = *last_p;
       int collisions = 0, hazards = 0;
-      for (const Event& e : log->events) (e.kind == EventKind::kCollision ? collisions : hazards)++;
+      for (const Event& e : log->events)
+        if (options.at_s < 0.0 || e.time_s <= options.at_s) (e.kind == EventKind::kCollision ? collisions : hazards)++;
       std::snprintf(buf, sizeof buf, "  seed %llu  |  %.0f s  |  covered %.0f m2  |  %d collision%s, %d hazard%s",
                     static_cast<unsigned long long>(log->seed), last.time_s, last.covered_m2, collisions,
                     collisions == 1 ? "" : "s", hazards, hazards == 1 ? "" : "s");

@@ -5,16 +5,20 @@ add_executable(mldm_tests
   sim/generators_test.cpp
   sim/geometry_test.cpp
   sim/rng_test.cpp
+  sim/chart_test.cpp
   sim/scenario_test.cpp
+  sim/stats_test.cpp
   sim/terrain_test.cpp
   sim/world_test.cpp
   planner/astar_test.cpp
   planner/conformance_test.cpp
+  planner/episode_test.cpp
   planner/controller_test.cpp
   planner/frontier_test.cpp
   planner/global_irm_test.cpp
   planner/kinodynamic_test.cpp
   planner/local_policy_test.cpp
+  planner/mldm_test.cpp
   planner/robot_map_test.cpp
 )
 target_link_libraries(mldm_tests PRIVATE mldm::planner GTest::gtest_main GTest::gmock)
