@@ -15,7 +15,8 @@
 namespace mldm::planner {
 
 struct CostParams {
-  double hard_clearance_m = 0.65;   // centre closer than this to an occupied cell's centre: blocked (half the width, 0.35, plus half a cell: a wall face lies anywhere in its cell, plus 0.05)
+  double hard_clearance_m = 0.5;    // centre closer than this to an occupied cell's centre: blocked (half the width, 0.35, plus 0.15;
+                                    // a wall face may lie up to half a cell nearer: the safety layer guards that, and 1.6 m cave passages stay open)
   double soft_clearance_m = 1.2;    // closer than this: penalized
   double clearance_weight = 1.5;    // penalty at the hard limit, falling linearly to 0 at the soft one
   double risk_weight = 4.0;         // cost multiplier per unit of CVaR risk

@@ -20,7 +20,7 @@ LocalIrm::LocalIrm(const RobotMap& map, const CostGrid& costs, sim::Vec2 center,
       const sim::Vec2 c = grid_.Center(x, y);
       cell.traversable = !costs.BlockedAt(c);
       const int mx0 = mg.CellX(grid_.origin.x + x * p.cell_m + 1e-9), my0 = mg.CellY(grid_.origin.y + y * p.cell_m + 1e-9);
-      int free_unseen = 0, unknown = 0;
+      int free_unseen = 0, unknown = 0, known_free = 0;
       float risk = 0.0f;
       for (int dy = 0; dy < per; ++dy)
         for (int dx = 0; dx < per; ++dx) {
@@ -29,11 +29,13 @@ LocalIrm::LocalIrm(const RobotMap& map, const CostGrid& costs, sim::Vec2 center,
           const CellState st = map.State(mx, my);
           if (st == CellState::kOccupied) cell.opaque = true;
           else if (!map.Seen(mx, my)) (st == CellState::kFree ? free_unseen : unknown)++;
+          known_free += st == CellState::kFree;
           risk = std::max(risk, costs.RiskAt(mg.Center(mx, my)));
         }
-      // Unknown space counts as coverable only in cells clear of walls: the unknown inside a
-      // thick wall, behind its mapped face, can never be seen.
-      const int uncovered = free_unseen + (cell.opaque ? 0 : unknown);
+      // Unknown space counts as coverable only in cells clear of walls that the map also knows
+      // free space in (the edge of the known): the unknown inside or behind a wall can never be
+      // seen, and the LiDAR maps open space far beyond the coverage radius anyway.
+      const int uncovered = free_unseen + (cell.opaque || known_free == 0 ? 0 : unknown);
       cell.uncovered_m2 = static_cast<float>(uncovered * mg.CellArea());
       cell.risk = risk;
     }

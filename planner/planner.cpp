@@ -22,6 +22,7 @@ void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
   r.Add(k + "kind", &c.kind, {"mldm", "hcp", "nbv", "hfe"}, "which planner: MLDM or a baseline");
   r.Add(k + "map.resolution_m", &c.map.resolution_m, 0.1, 2, "robot map cell");
   r.Add(k + "map.clear_core", &c.map.clear_core, 0, 1, "occupied cells are cleared only by beams this near their centre (cells)");
+  r.Add(k + "map.latch_range_m", &c.map.latch_range_m, 0, 20, "returns this close latch their cell occupied for good");
   r.Add(k + "map.max_trace_m", &c.map.max_trace_m, 1, 100, "free space traced along beams up to this range");
   r.Add(k + "cost.hard_clearance_m", &c.cost.hard_clearance_m, 0, 5, "A*: blocked closer than this to an occupied cell");
   r.Add(k + "cost.soft_clearance_m", &c.cost.soft_clearance_m, 0, 10, "A*: penalized closer than this");
@@ -91,6 +92,7 @@ void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
   r.Add(k + "exec.blacklist_radius_m", &c.exec.blacklist_radius_m, 0, 20, "radius around a failed goal");
   r.Add(k + "exec.progress_timeout_s", &c.exec.progress_timeout_s, 1, 600, "a global target not approached within this is blacklisted");
   r.Add(k + "exec.progress_m", &c.exec.progress_m, 0, 50, "approach that counts as progress");
+  r.Add(k + "exec.idle_timeout_s", &c.exec.idle_timeout_s, 1, 600, "the local policy covering nothing this long: the area around its goal is written off");
   r.Add(k + "exec.stuck_time_s", &c.exec.stuck_time_s, 1, 600, "within stuck_radius_m this long with a plan: the way ahead is marked impassable");
   r.Add(k + "exec.stuck_radius_m", &c.exec.stuck_radius_m, 0.1, 50, "see stuck_time_s");
   r.Add(k + "exec.nogo_radius_m", &c.exec.nogo_radius_m, 0.1, 5, "radius of a place marked impassable");
@@ -472,6 +474,28 @@ void Planner::Watchdog(const Decision& d, sim::Vec2 r, double now) {
     if (d.chosen == PolicyKind::kGlobal) blacklist_.emplace_back(d.global.goal, now + x.blacklist_s);
     stuck_ref_ = r;
     stuck_since_s_ = now;
+  }
+  // The local policy pacing about without covering anything (its reward lies where the robot
+  // cannot see from): its goal area is given up for a while.
+  if (map_.seen_cells() > idle_cells_ || d.chosen != PolicyKind::kLocal || config_.kind == "nbv") {
+    idle_cells_ = map_.seen_cells();
+    idle_since_s_ = now;
+  } else if (now - idle_since_s_ >= x.idle_timeout_s) {
+    // What it was after cannot be covered from where the robot can go (behind a drop-off's
+    // risky rim, say): the area around the goal is written off as covered, so that neither
+    // policy keeps chasing it.
+    const sim::GridSpec& g = map_.grid();
+    const double radius = config_.local.view_radius_m;
+    const int cr = static_cast<int>(std::ceil(radius / g.resolution_m));
+    for (const sim::Vec2 q : {goal_, d.local.goal}) {
+      const int cx = g.CellX(q.x), cy = g.CellY(q.y);
+      for (int y = cy - cr; y <= cy + cr; ++y)
+        for (int xx = cx - cr; xx <= cx + cr; ++xx)
+          if (g.Contains(xx, y) && sim::Norm(g.Center(xx, y) - q) <= radius) map_.SetSeen(xx, y);
+    }
+    blacklist_.emplace_back(goal_, now + x.blacklist_s);
+    idle_cells_ = map_.seen_cells();
+    idle_since_s_ = now;
   }
   if (d.chosen != PolicyKind::kGlobal) return;
   double remaining = 0.0;

@@ -70,6 +70,7 @@ struct ExecParams {
   double progress_m = 1.0;
   // The stuck watchdog: within stuck_radius_m for stuck_time_s with a plan, the stretch of x_A*
   // just ahead is marked impassable (nogo_radius_m) for blacklist_s and the goal blacklisted.
+  double idle_timeout_s = 15.0;  // the local policy active this long without new believed coverage: goal blacklisted
   double stuck_time_s = 20.0;
   double stuck_radius_m = 2.0;
   double nogo_radius_m = 0.6;
@@ -192,6 +193,8 @@ class Planner final : public Controller {
   int blocked_count_ = 0;
   std::vector<std::pair<sim::Vec2, double>> blacklist_;  // goals that failed, until a time
   std::vector<std::pair<sim::Vec2, double>> nogo_;       // places found impassable, until a time
+  std::size_t idle_cells_ = 0;
+  double idle_since_s_ = 0.0;
   sim::Vec2 stuck_ref_;
   double stuck_since_s_ = 0.0;
   int watched_frontier_ = -1;      // the progress watchdog's target,

@@ -27,6 +27,7 @@ CellState RobotMap::State(int ix, int iy) const {
 CellState RobotMap::StateAt(sim::Vec2 p) const { return State(grid_.CellX(p.x), grid_.CellY(p.y)); }
 
 void RobotMap::Set(int ix, int iy, CellState state) {
+  if (logodds_.Get(ix, iy) == kLatched) logodds_.Mutable(ix, iy) = static_cast<std::int8_t>(params_.clamp_logodds);
   const int target = state == CellState::kOccupied ? params_.clamp_logodds
                      : state == CellState::kFree   ? -params_.clamp_logodds
                                                    : 0;
@@ -40,6 +41,7 @@ void RobotMap::SetSeen(int ix, int iy) {
 }
 
 void RobotMap::Add(int ix, int iy, int delta) {
+  if (logodds_.Get(ix, iy) == kLatched) return;
   std::int8_t& cell = logodds_.Mutable(ix, iy);
   const bool was_known = cell > params_.occupied_logodds || cell < params_.free_logodds;
   cell = static_cast<std::int8_t>(std::clamp(cell + delta, -params_.clamp_logodds, params_.clamp_logodds));
@@ -90,8 +92,11 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
     while (grid_.Contains(ix, iy)) {
       const double t_next = std::min(t_max_x, t_max_y);
       if (t_next >= trace) break;  // the return (or the trace limit) lies in this cell
-      if (!is_hit(ix, iy) && (logodds_.Get(ix, iy) <= params_.occupied_logodds || through_core(ix, iy)))
+      if (!is_hit(ix, iy) && (logodds_.Get(ix, iy) <= params_.occupied_logodds || through_core(ix, iy))) {
+        // A latched cell is cleared only by close-range evidence, as it was made.
+        if (logodds_.Get(ix, iy) == kLatched && t_next <= params_.latch_range_m) logodds_.Mutable(ix, iy) = static_cast<std::int8_t>(params_.clamp_logodds);
         Add(ix, iy, params_.miss_logodds);
+      }
       if (t_max_x < t_max_y) {
         ix += step_x;
         t_max_x += t_dx;
@@ -105,7 +110,14 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
     if (hit) {  // walls are mapped at any range; free space only up to the trace limit
       hx = grid_.CellX(pose.x + dir.x * range);
       hy = grid_.CellY(pose.y + dir.y * range);
-      if (grid_.Contains(hx, hy)) Add(hx, hy, params_.hit_logodds);
+      if (grid_.Contains(hx, hy)) {
+        Add(hx, hy, params_.hit_logodds);
+        if (range <= params_.latch_range_m && logodds_.Get(hx, hy) != kLatched) {
+          const bool was_known = logodds_.Get(hx, hy) > params_.occupied_logodds || logodds_.Get(hx, hy) < params_.free_logodds;
+          logodds_.Mutable(hx, hy) = kLatched;
+          if (!was_known) ++known_count_;
+        }
+      }
     }
     if ((ix != hx || iy != hy) && range > trace && !is_hit(ix, iy) &&
         (logodds_.Get(ix, iy) <= params_.occupied_logodds || through_core(ix, iy)))

@@ -22,6 +22,8 @@ struct MapParams {
   int occupied_logodds = 6;      // above this a cell is occupied
   int free_logodds = -3;         // below this a cell is free
   double clear_core = 0.25;      // an occupied cell is cleared only by beams this near its centre (in cells)
+  double latch_range_m = 2.0;    // a return this close latches its cell occupied: no beam clears it again
+                                 // (fences return points only near; from afar beams pass through them)
   double coverage_radius_m = 4.0;  // what the robot believes it covers (the paper's metric)
 };
 
@@ -50,6 +52,7 @@ class RobotMap {
 
  private:
   void Add(int ix, int iy, int delta);
+  static constexpr std::int8_t kLatched = 127;  // the log-odds of a latched cell
 
   sim::GridSpec grid_;
   MapParams params_;
