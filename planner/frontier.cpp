@@ -67,8 +67,15 @@ std::vector<Frontier> ExtractFrontiers(const RobotMap& map, const FrontierParams
   const bool map_source = params.source == "map";
   // 0: not a frontier cell, 1: frontier cell not yet clustered, 2: clustered.
   std::vector<std::uint8_t> mark(static_cast<std::size_t>(wx) * wy, 0);
+  // A frontier cell is free, so blocks the map has never observed hold none.
   for (int y = y0; y <= y1; ++y)
-    for (int x = x0; x <= x1; ++x) mark[static_cast<std::size_t>(y - y0) * wx + (x - x0)] = IsFrontierCell(map, x, y, map_source);
+    for (int x = x0; x <= x1; ++x) {
+      if (!map.BlockTouched(x, y)) {
+        x |= RobotMap::kBlock - 1;  // on to the next block
+        continue;
+      }
+      mark[static_cast<std::size_t>(y - y0) * wx + (x - x0)] = IsFrontierCell(map, x, y, map_source);
+    }
   const int max_extent_cells = std::max(1, static_cast<int>(params.max_extent_m / g.resolution_m));
   std::vector<std::pair<int, int>> cluster, stack;
   for (int sy = 0; sy < wy; ++sy)

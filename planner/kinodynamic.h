@@ -28,7 +28,7 @@ struct KinoParams {
   std::string algorithm = "lbfgs";
   double w_accel_penalty = 200.0;  // lbfgs only: per (excess speed change)^2
   int max_evaluations = 80;
-  double ftol_rel = 1e-5;
+  double ftol_rel = 1e-3;
 };
 
 struct KinoResult {

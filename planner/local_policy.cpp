@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bitset>
 #include <cmath>
+#include <type_traits>
 
 namespace mldm::planner {
 
@@ -78,7 +79,10 @@ std::vector<ViewCell> ViewStencil(double radius_m, double cell_m) {
 }
 
 // Uncovered area in view of cell (x, y) not yet in `collected`; marks it there.
-double ViewGain(const LocalIrm& irm, const std::vector<ViewCell>& stencil, int x, int y, CellSet& collected) {
+// With mark false the same sum, leaving `collected` as it is (scoring a move before taking it).
+template <bool kMark = true>
+double ViewGainT(const LocalIrm& irm, const std::vector<ViewCell>& stencil, int x, int y,
+                 std::conditional_t<kMark, CellSet&, const CellSet&> collected) {
   const sim::GridSpec& g = irm.grid();
   double sum = 0.0;
   for (const ViewCell& v : stencil) {
@@ -95,10 +99,17 @@ double ViewGain(const LocalIrm& irm, const std::vector<ViewCell>& stencil, int x
       }
     }
     if (!visible) continue;
-    collected.set(i);
+    if constexpr (kMark) collected.set(i);
     sum += irm.At(cx, cy).uncovered_m2;
   }
   return sum;
+}
+
+double ViewGain(const LocalIrm& irm, const std::vector<ViewCell>& stencil, int x, int y, CellSet& collected) {
+  return ViewGainT<true>(irm, stencil, x, y, collected);
+}
+double PeekViewGain(const LocalIrm& irm, const std::vector<ViewCell>& stencil, int x, int y, const CellSet& collected) {
+  return ViewGainT<false>(irm, stencil, x, y, collected);
 }
 
 struct Beam {
@@ -148,8 +159,16 @@ LocalPolicy SolveLocalPolicy(const LocalIrm& irm, sim::Vec2 robot, const LocalPo
   double discount = 1.0;
   for (int t = 1; t <= p.horizon; ++t) {
     discount *= p.discount;
-    std::vector<Beam> next;
-    for (const Beam& b : beams) {
+    // Score every extension without copying its beam, keep the best (a stable sort keeps the
+    // fixed action order among equal values), and only then build the kept beams.
+    struct Move {
+      double value, risk;
+      int parent, cell;  // cell -1: the parent ends here (a dead end)
+    };
+    std::vector<Move> moves;
+    moves.reserve(beams.size() * 8);
+    for (std::size_t bi = 0; bi < beams.size(); ++bi) {
+      const Beam& b = beams[bi];
       const int cur = b.cells.back();
       const int x = cur % g.nx, y = cur / g.nx;
       bool extended = false;
@@ -159,20 +178,28 @@ LocalPolicy SolveLocalPolicy(const LocalIrm& irm, sim::Vec2 robot, const LocalPo
         if (k >= 4 && (!irm.At(nx, y).traversable || !irm.At(x, ny).traversable)) continue;
         const auto ni = static_cast<int>(g.Index(nx, ny));
         if (b.visited[ni]) continue;
-        Beam c = b;
-        c.cells.push_back(ni);
-        c.visited.set(ni);
-        c.value += discount * ViewGain(irm, stencil, nx, ny, c.collected);
         const double len = g.resolution_m * (k >= 4 ? std::sqrt(2.0) : 1.0);
-        c.risk += 0.5 * (irm.At(x, y).risk + irm.At(nx, ny).risk) * len;
-        next.push_back(std::move(c));
+        moves.push_back({b.value + discount * PeekViewGain(irm, stencil, nx, ny, b.collected),
+                         b.risk + 0.5 * (irm.At(x, y).risk + irm.At(nx, ny).risk) * len, static_cast<int>(bi), ni});
         extended = true;
       }
-      if (!extended) next.push_back(b);  // a dead end: the path stops here
+      if (!extended) moves.push_back({b.value, b.risk, static_cast<int>(bi), -1});
     }
-    // Keep the best; stable sort keeps the fixed action order among equal values.
-    std::stable_sort(next.begin(), next.end(), [](const Beam& a, const Beam& b) { return a.value > b.value; });
-    if (static_cast<int>(next.size()) > p.beam_width) next.resize(static_cast<std::size_t>(p.beam_width));
+    std::stable_sort(moves.begin(), moves.end(), [](const Move& a, const Move& b) { return a.value > b.value; });
+    if (static_cast<int>(moves.size()) > p.beam_width) moves.resize(static_cast<std::size_t>(p.beam_width));
+    std::vector<Beam> next;
+    next.reserve(moves.size());
+    for (const Move& m : moves) {
+      Beam c = beams[static_cast<std::size_t>(m.parent)];
+      if (m.cell >= 0) {
+        c.cells.push_back(m.cell);
+        c.visited.set(static_cast<std::size_t>(m.cell));
+        ViewGain(irm, stencil, m.cell % g.nx, m.cell / g.nx, c.collected);
+      }
+      c.value = m.value;
+      c.risk = m.risk;
+      next.push_back(std::move(c));
+    }
     beams = std::move(next);
   }
   const Beam& best = beams.front();

@@ -24,6 +24,7 @@ void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
   r.Add(k + "map.clear_core", &c.map.clear_core, 0, 1, "occupied cells are cleared only by beams this near their centre (cells)");
   r.Add(k + "map.latch_range_m", &c.map.latch_range_m, 0, 20, "returns this close latch their cell occupied for good");
   r.Add(k + "map.max_trace_m", &c.map.max_trace_m, 1, 100, "free space traced along beams up to this range");
+  r.Add(k + "kino.ftol_rel", &c.kino.ftol_rel, 1e-9, 1, "NLopt relative tolerance on the cost");
   r.Add(k + "cost.hard_clearance_m", &c.cost.hard_clearance_m, 0, 5, "A*: blocked closer than this to an occupied cell");
   r.Add(k + "cost.soft_clearance_m", &c.cost.soft_clearance_m, 0, 10, "A*: penalized closer than this");
   r.Add(k + "cost.clearance_weight", &c.cost.clearance_weight, 0, 100, "A*: penalty at the hard clearance");
@@ -244,9 +245,27 @@ PolicyEval Planner::EvaluateGlobal(const sim::EpisodeState& state, const CostGri
   return e;
 }
 
-PolicyEval Planner::FallbackGlobal(const sim::EpisodeState& state) {
+PolicyEval Planner::FallbackGlobal(const sim::EpisodeState& state, const CostGrid& window, const GridDistances& near) {
   PolicyEval e;
   const sim::Vec2 r = state.estimated_pose.position();
+  // The route of the last whole-map plan, while its frontier lasts: x_A* to its farthest point
+  // the window reaches, as for graph routes; the whole map is searched again only when that fails.
+  const auto& nodes = irm_.nodes();
+  if (!fallback_route_.empty() && now_s_ < fallback_until_s_ && fallback_frontier_ < static_cast<int>(nodes.size()) &&
+      nodes[fallback_frontier_].alive && !Blacklisted(nodes[fallback_frontier_].p, now_s_)) {
+    for (std::size_t i = fallback_route_.size(); i-- > 0 && !e.found;) {
+      const auto q = ReachableNear(window.grid(), near, fallback_route_[i], config_.global_irm.reach_tolerance_m);
+      if (!q || sim::Norm(*q - r) < config_.exec.goal_reach_m) continue;
+      e.frontier = fallback_frontier_;
+      e.goal = nodes[fallback_frontier_].p;
+      e.utility = fallback_utility_;
+      e.found = PlanTo(state, window, {*q}, e, 0.0);
+      if (e.found) e.route.assign(fallback_route_.begin() + static_cast<std::ptrdiff_t>(i), fallback_route_.end());
+    }
+    if (e.found) return e;
+    e = PolicyEval{};
+  }
+  fallback_route_.clear();
   const sim::GridSpec& mg = map_.grid();
   // Optimistic, as exploration planners are: unknown cells may be crossed, at a cost.
   CostParams optimistic = config_.cost;
@@ -274,7 +293,14 @@ PolicyEval Planner::FallbackGlobal(const sim::EpisodeState& state) {
   if (e.frontier < 0 || sim::Norm(target - r) < config_.exec.goal_reach_m) return e;
   e.utility = best;
   e.found = PlanTo(state, costs, {target}, e, 0.0);
-  if (e.found) e.route = {target};
+  if (e.found) {
+    fallback_route_ = GridPath(g, distances, target, 2.0);
+    fallback_route_.push_back(target);
+    e.route = fallback_route_;
+    fallback_frontier_ = e.frontier;
+    fallback_utility_ = best;
+    fallback_until_s_ = now_s_ + 60.0;
+  }
   return e;
 }
 
@@ -421,7 +447,7 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
   if (chosen == PolicyKind::kNone && kind != "nbv" && irm_.alive_frontiers() > 0) {
     // Frontiers remain but the graph reaches none inside the window (they were seen from afar
     // and never linked, say): route to the best of them over a cost grid of the whole map.
-    d.global = FallbackGlobal(state);
+    d.global = FallbackGlobal(state, costs, distances);
     if (d.global.found) {
       chosen = PolicyKind::kGlobal;
       d.reason = "whole_map";
@@ -434,7 +460,7 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
   if (chosen == PolicyKind::kNone && kind != "nbv" && irm_.alive_frontiers() > 0 && !blacklist_.empty()) {
     // Every frontier left has failed once: forgive them all and try again, rather than stop.
     blacklist_.clear();
-    d.global = FallbackGlobal(state);
+    d.global = FallbackGlobal(state, costs, distances);
     if (d.global.found) {
       chosen = PolicyKind::kGlobal;
       d.reason = "whole_map_retry";

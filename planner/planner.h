@@ -147,7 +147,7 @@ class Planner final : public Controller {
   PolicyEval EvaluateGlobal(const sim::EpisodeState& state, const CostGrid& costs, const GridDistances& distances,
                             const GlobalIrm::Paths& paths, int forced_frontier);
   // The global policy over a cost grid of the whole map, when the graph offers nothing.
-  PolicyEval FallbackGlobal(const sim::EpisodeState& state);
+  PolicyEval FallbackGlobal(const sim::EpisodeState& state, const CostGrid& window, const GridDistances& near);
   bool PlanTo(const sim::EpisodeState& state, const CostGrid& costs, const std::vector<sim::Vec2>& route, PolicyEval& eval,
               double risk_beyond);
   void Score(PolicyEval& e, const std::deque<std::pair<double, bool>>& history, double now) const;
@@ -197,6 +197,10 @@ class Planner final : public Controller {
   double idle_since_s_ = 0.0;
   sim::Vec2 stuck_ref_;
   double stuck_since_s_ = 0.0;
+  std::vector<sim::Vec2> fallback_route_;  // the last whole-map plan: its route,
+  int fallback_frontier_ = -1;              // its frontier,
+  double fallback_utility_ = 0.0;           // its U,
+  double fallback_until_s_ = 0.0;           // kept until then at most
   int watched_frontier_ = -1;      // the progress watchdog's target,
   double watched_best_m_ = 0.0;    // the shortest route to it so far,
   double watched_since_s_ = 0.0;   // and when that was

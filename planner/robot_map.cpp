@@ -57,19 +57,31 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
   // A cell that a return lands in is not cleared by the same scan's other beams grazing past
   // it: a wall face cuts cells, and those beams see only the free part of the cell.
   const double core = params_.clear_core * res;
-  std::vector<std::size_t> hits;
-  hits.reserve(scan.size());
+  // Per-scan marks in a scratch grid (per thread, not part of the map): the cells a return
+  // lands in, and the cells already cleared once by this scan. One scan is one observation of a
+  // cell, however many beams cross it.
+  thread_local std::vector<std::uint32_t> hit_mark, miss_mark;
+  thread_local std::uint32_t scan_id = 0;
+  if (hit_mark.size() != grid_.size() || ++scan_id == 0) {
+    hit_mark.assign(grid_.size(), 0);
+    miss_mark.assign(grid_.size(), 0);
+    scan_id = 1;
+  }
   for (int i = 0; i < n; ++i) {
     const double range = scan[static_cast<std::size_t>(i)];
     if (range >= lidar_range_m - 1e-3) continue;
     const double a = sim::World::BeamAngle(i, n);
     const sim::Vec2 dir = sim::Rotate({std::cos(a), std::sin(a)}, c, s);
     const int hx = grid_.CellX(pose.x + dir.x * range), hy = grid_.CellY(pose.y + dir.y * range);
-    if (grid_.Contains(hx, hy)) hits.push_back(grid_.Index(hx, hy));
+    if (grid_.Contains(hx, hy)) hit_mark[grid_.Index(hx, hy)] = scan_id;
   }
-  std::sort(hits.begin(), hits.end());
-  hits.erase(std::unique(hits.begin(), hits.end()), hits.end());
-  auto is_hit = [&](int x, int y) { return std::binary_search(hits.begin(), hits.end(), grid_.Index(x, y)); };
+  auto is_hit = [&](int x, int y) { return hit_mark[grid_.Index(x, y)] == scan_id; };
+  auto miss = [&](int x, int y) {
+    std::uint32_t& m = miss_mark[grid_.Index(x, y)];
+    if (m == scan_id) return;
+    m = scan_id;
+    Add(x, y, params_.miss_logodds);
+  };
   for (int i = 0; i < n; ++i) {
     const double a = sim::World::BeamAngle(i, n);
     const sim::Vec2 dir = sim::Rotate({std::cos(a), std::sin(a)}, c, s);
@@ -95,7 +107,7 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
       if (!is_hit(ix, iy) && (logodds_.Get(ix, iy) <= params_.occupied_logodds || through_core(ix, iy))) {
         // A latched cell is cleared only by close-range evidence, as it was made.
         if (logodds_.Get(ix, iy) == kLatched && t_next <= params_.latch_range_m) logodds_.Mutable(ix, iy) = static_cast<std::int8_t>(params_.clamp_logodds);
-        Add(ix, iy, params_.miss_logodds);
+        miss(ix, iy);
       }
       if (t_max_x < t_max_y) {
         ix += step_x;
@@ -121,7 +133,7 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
     }
     if ((ix != hx || iy != hy) && range > trace && !is_hit(ix, iy) &&
         (logodds_.Get(ix, iy) <= params_.occupied_logodds || through_core(ix, iy)))
-      Add(ix, iy, params_.miss_logodds);
+      miss(ix, iy);
   }
   // Believed coverage, by the definition of the metric itself (sim/coverage.h) applied to what
   // the robot has: a cell is covered once its centre lies within the coverage radius of the

@@ -46,6 +46,10 @@ class RobotMap {
   CellState StateAt(sim::Vec2 p) const;
   int LogOdds(int ix, int iy) const { return logodds_.Get(ix, iy); }
   bool Seen(int ix, int iy) const { return seen_.Get(ix, iy) != 0; }
+  // False when no cell of the block (TiledGrid tile) holding (ix, iy) has ever been observed:
+  // lets whole-map scans skip the unexplored part of the map.
+  bool BlockTouched(int ix, int iy) const { return logodds_.TileWritten(ix, iy); }
+  static constexpr int kBlock = sim::TiledGrid<std::int8_t>::kTile;
   std::size_t seen_cells() const { return seen_count_; }
   // Cells known (free or occupied): a measure of explored area.
   std::size_t known_cells() const { return known_count_; }

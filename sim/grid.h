@@ -70,6 +70,8 @@ class TiledGrid {
     }
     return (*tile)[CellInTile(ix, iy)];
   }
+  // False when the tile holding the cell has never been written: every cell in it is the fill.
+  bool TileWritten(int ix, int iy) const { return tiles_[TileIndex(ix, iy)] != nullptr; }
   // Number of tiles that hold storage (a measure of memory, not of content).
   std::size_t AllocatedTiles() const {
     return static_cast<std::size_t>(std::count_if(tiles_.begin(), tiles_.end(), [](const auto& t) { return t != nullptr; }));

@@ -220,7 +220,8 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
         std::vector<Vec2> pts;
         for (const auto& p : rec["points"])
           if (p.is_array() && p.size() == 2 && p[0].is_number() && p[1].is_number()) pts.push_back({p[0].get<double>(), p[1].get<double>()});
-        if (pts.empty() || (style == "frontier" && frontiers_at)) continue;
+        // At a moment the final graph would show the future: only that moment's frontiers and plans.
+        if (pts.empty() || (options.at_s >= 0.0 && style != "frontier") || (style == "frontier" && frontiers_at)) continue;
         if (style == "breadcrumb" || style == "frontier") {
           for (const Vec2 q : pts) {
             const double r = (style == "frontier" ? 5.0 : 3.0) * px;
