@@ -1,25 +1,34 @@
-add_library(mldm_sim
+# The robot-free part of sim/: seeds and random streams, input errors and safe file writing,
+# the parameter registry. Its own target so that ast/, which knows nothing of robots, builds
+# on it without the world (Box2D, cairo).
+add_library(mldm_base
   config.cpp
+  input.cpp
+  rng.cpp
+)
+add_library(mldm::base ALIAS mldm_base)
+target_include_directories(mldm_base PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(mldm_base PUBLIC nlohmann_json::nlohmann_json)
+set_target_properties(mldm_base PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_library(mldm_sim
   coverage.cpp
   episode.cpp
   episode_log.cpp
   generators.cpp
   geometry.cpp
-  input.cpp
   params.cpp
   ray_grid.cpp
   render.cpp
-  rng.cpp
   scenario.cpp
   terrain.cpp
   terrain_belief.cpp
   world.cpp
 )
 add_library(mldm::sim ALIAS mldm_sim)
-target_include_directories(mldm_sim PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-  $<INSTALL_INTERFACE:include>)
 target_link_libraries(mldm_sim
-  PUBLIC nlohmann_json::nlohmann_json
+  PUBLIC mldm::base
   PRIVATE box2d::box2d PkgConfig::CAIRO)
 set_target_properties(mldm_sim PROPERTIES OUTPUT_NAME mldm_sim POSITION_INDEPENDENT_CODE ON)
