@@ -1,5 +1,17 @@
-# Adaptive stress testing (issue 4). Until its sources land this is an interface target that
-# carries the layering (ast depends on planner), so that users and the command link it now.
-add_library(mldm_ast INTERFACE)
+# Adaptive stress testing, generic: it knows nothing of robots, and builds only on the
+# robot-free part of sim/ (random streams, input errors, the parameter registry).
+add_library(mldm_ast
+  cem.cpp
+  disturbance.cpp
+  mcts.cpp
+  progress.cpp
+  random_search.cpp
+  reward.cpp
+  simulation.cpp
+  solver.cpp
+  trace.cpp
+  walk1d.cpp
+)
 add_library(mldm::ast ALIAS mldm_ast)
-target_link_libraries(mldm_ast INTERFACE mldm::planner)
+target_link_libraries(mldm_ast PUBLIC mldm::base)
+set_target_properties(mldm_ast PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,87 @@
+// The extension point of adaptive stress testing: a system under test whose randomness is
+// drawn one step at a time from a 64-bit seed, the action that the solvers search over.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "ast/disturbance.h"
+
+namespace mldm::ast {
+
+// What one step did.
+struct StepResult {
+  // log p(x) of the disturbance x sampled in this step, under the nominal distribution: the
+  // quantity AST maximizes (summed over steps) and importance sampling weights by.
+  double log_likelihood = 0.0;
+  // log q(x) under the distribution x was sampled from: equal to log_likelihood for a nominal
+  // step, the proposal's density under Simulation::StepUnder; p / q is then exact.
+  double proposal_log_likelihood = 0.0;
+  bool event = false;   // a failure happened in this step
+  int event_kind = 0;   // when event: an index into Simulation::EventKinds()
+  bool done = false;    // the episode ended (at its horizon, or by the event)
+  double distance = 0;  // Simulation::Distance() after the step: >= 0, and 0 at a failure
+};
+
+// A simulation's whole state, opaque to the solvers. Each simulation derives its own.
+class SimState {
+ public:
+  virtual ~SimState() = default;
+};
+
+// A simulation for AST. The contract the solvers rely on:
+//
+// - Determinism. After Reset(s), the same sequence of Step seeds (and proposals) gives the same
+//   results, bit for bit, every time and on every run: no global random generator, no clock,
+//   no dependence on the address or the thread. Any randomness of the system that the actions
+//   do not drive is drawn from streams seeded by the Reset seed.
+// - Seed actions. Step(seed) samples the step's disturbance from a generator seeded with
+//   `seed` alone (SampleDisturbance does that), so a seed stands for one disturbance.
+// - Exact snapshots. Restore(*Save()) puts the simulation back into exactly the state it was
+//   in, including every random stream and clock, so stepping on from a restored state gives
+//   what stepping on from the original would have. Snapshots are immutable and may be
+//   restored any number of times, in any order; a snapshot may share memory with the live
+//   state (copy-on-write) as long as later steps never change what it holds.
+// - Episodes end. Every episode ends (done) within a bounded number of steps; the solvers
+//   also stop at an event even if the simulation would go on, and at SolverConfig::max_steps.
+// - After done, Step is not called again until Reset or Restore.
+//
+// Solvers call Reset once and then return to that state with Restore, so Reset may be slow.
+class Simulation {
+ public:
+  virtual ~Simulation() = default;
+
+  // The dimensions of one step's disturbance and their nominal distributions.
+  virtual std::vector<Disturbance> Disturbances() const = 0;
+  // Names of the failure kinds that StepResult::event_kind indexes (at least one).
+  virtual std::vector<std::string> EventKinds() const = 0;
+
+  // Starts an episode; `seed` drives whatever randomness the actions do not.
+  virtual void Reset(std::uint64_t seed) = 0;
+  // Advances one step with the disturbance sampled, from its nominal distribution, from a
+  // generator seeded with `action_seed`.
+  virtual StepResult Step(std::uint64_t action_seed) = 0;
+  // The distance to failure of the current state (as in StepResult::distance); the solvers ask
+  // only after Reset, for the start of the shaping potential.
+  virtual double Distance() const = 0;
+
+  virtual std::shared_ptr<const SimState> Save() const = 0;
+  // `state` must come from Save() of this simulation (or of one built with the same parameters).
+  virtual void Restore(const SimState& state) = 0;
+
+  // Optional: sampling under a proposal. A simulation that accepts proposals samples each
+  // disturbance dimension i from N(proposal.mean[i], proposal.stddev[i]^2) instead of the
+  // nominal, and reports both log-likelihoods. Needed by the cross-entropy method.
+  virtual bool AcceptsProposal() const { return false; }
+  // The default throws std::logic_error.
+  virtual StepResult StepUnder(std::uint64_t action_seed, const Proposal& proposal);
+  // Optional: the disturbance values sampled in the last step, one per dimension (empty if the
+  // simulation does not expose them; the cross-entropy method needs them). Valid until the
+  // next call of any other member.
+  virtual std::span<const double> LastDisturbance() const { return {}; }
+};
+
+}  // namespace mldm::ast

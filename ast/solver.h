@@ -1,0 +1,110 @@
+// The AST solvers behind one interface: their parameters with defaults, budgets, statistics,
+// and the factory and key=value parameter registry that the command line calls.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "ast/reward.h"
+#include "ast/simulation.h"
+#include "ast/trace.h"
+#include "sim/config.h"
+
+namespace mldm::ast {
+
+// When a search stops: at the first limit reached among those that are > 0 (at least one
+// must be). Limits are checked between iterations, so the last iteration finishes. Iteration
+// and step budgets give bit-for-bit repeatable searches; a wall-clock budget does not (how
+// much gets done depends on the machine), though each iteration it does is repeatable.
+struct Budget {
+  int iterations = 1000;  // an iteration is one episode (a rollout, for MCTS) for every solver
+  int sim_steps = 0;      // Simulation::Step calls that advance the search (not replays)
+  double seconds = 0.0;
+};
+
+// MCTS with progressive widening over seed actions (docs/AST.md).
+struct MctsParams {
+  // Progressive widening: a node passed through N times has ceil(k N^alpha) children
+  // (exactly so for k <= 1; a larger k adds at most one child a visit).
+  double k = 1.0;
+  double alpha = 0.5;
+  // UCB1 exploration constant, in the units of the AST reward (nats).
+  double c = 100.0;
+  int max_depth = 100;  // tree depth; rollouts go on below it to the end of the episode
+  // The memory cap: once this many nodes (besides the root) hold a snapshot, new nodes keep
+  // none, and loading one restores the nearest ancestor's snapshot and replays the actions
+  // from there (the same results, more steps). Memory is about this times a snapshot's size.
+  int max_snapshots = 100000;
+};
+
+// The cross-entropy method over Gaussian proposals (docs/AST.md).
+struct CemParams {
+  int population = 100;         // episodes per generation
+  double elite_fraction = 0.1;  // the best share of a generation that the proposal is fitted to
+  double smoothing = 0.7;       // new = smoothing * fit + (1 - smoothing) * old
+  double min_stddev = 0.01;     // floor of a proposal stddev, as a fraction of the nominal one
+  bool per_step = false;        // one proposal per step rather than one for every step
+};
+
+struct SolverConfig {
+  std::uint64_t seed = 1;        // the solver's own random stream (actions, rollouts)
+  std::uint64_t reset_seed = 1;  // passed to Simulation::Reset
+  Budget budget;
+  int top_k = 10;          // failures kept, by total log-likelihood
+  int max_steps = 10000;   // an episode still running after this many steps ends as a miss
+  RewardParams reward;
+  MctsParams mcts;
+  CemParams cem;
+
+  // Throws sim::InputError (file "ast") naming the first invalid field: what the registry's
+  // ranges cannot say, and every range too for configurations built in code.
+  void Validate() const;
+};
+
+// Binds every solver parameter (not the seeds) to `prefix + name`, e.g. "ast.mcts.k", for
+// configuration files and --set key=value; see docs/AST.md.
+void RegisterSolverConfig(sim::ConfigRegistry& registry, SolverConfig& config, const std::string& prefix = "ast.");
+
+struct BestPoint {
+  std::int64_t sim_steps = 0;  // Stats::sim_steps when the best failure improved
+  double log_likelihood = 0.0;
+  bool operator==(const BestPoint&) const = default;
+};
+
+struct Stats {
+  std::int64_t iterations = 0;
+  std::int64_t sim_steps = 0;     // steps that advanced the search
+  std::int64_t replay_steps = 0;  // steps that only rebuilt a state (MCTS beyond its snapshot cap)
+  std::map<std::string, std::int64_t> failures_by_kind;  // episodes that ended in each event kind
+  std::vector<BestPoint> best_over_time;  // the best failure log-likelihood, each time it improved
+  std::int64_t tree_nodes = 0;        // MCTS: nodes in the tree (0 for the other solvers)
+  std::int64_t stored_snapshots = 0;  // MCTS: nodes holding a snapshot, the root included
+  double wall_seconds = 0.0;          // the only figure that is not repeatable
+};
+
+struct SolverResult {
+  std::vector<Trace> failures;  // the top_k most likely distinct failures, best first
+  Stats stats;
+};
+
+class Solver {
+ public:
+  virtual ~Solver() = default;
+  virtual std::string Name() const = 0;
+  // Resets `sim` with the configuration's reset_seed and searches it until the budget is spent.
+  virtual SolverResult Solve(Simulation& sim) = 0;
+};
+
+// "mcts", "random" or "cem"; an unknown name or an invalid configuration is a sim::InputError.
+std::unique_ptr<Solver> MakeSolver(const std::string& name, const SolverConfig& config);
+const std::vector<std::string>& SolverNames();
+
+// {"failures": [trace, ...], "stats": {...}} with the fields of Stats.
+nlohmann::json ToJson(const SolverResult& result);
+
+}  // namespace mldm::ast
