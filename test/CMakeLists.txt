@@ -16,8 +16,14 @@ add_executable(mldm_tests
   planner/kinodynamic_test.cpp
   planner/local_policy_test.cpp
   planner/robot_map_test.cpp
+  ast/disturbance_test.cpp
+  ast/mcts_test.cpp
+  ast/reward_test.cpp
+  ast/solver_test.cpp
+  ast/trace_test.cpp
+  ast/walk1d_test.cpp
 )
-target_link_libraries(mldm_tests PRIVATE mldm::planner GTest::gtest_main GTest::gmock)
+target_link_libraries(mldm_tests PRIVATE mldm::planner mldm::ast GTest::gtest_main GTest::gmock)
 target_compile_definitions(mldm_tests PRIVATE MLDM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(mldm_tests DISCOVERY_TIMEOUT 60)
 

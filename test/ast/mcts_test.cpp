@@ -1,0 +1,145 @@
+#include "ast/mcts.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "ast/walk1d.h"
+#include "test_simulations.h"
+
+namespace mldm::ast {
+namespace {
+
+// A walk that never fails within its horizon, so that every node below max_depth widens.
+Walk1dParams NoFailure() {
+  Walk1dParams p;
+  p.threshold = 1e9;
+  p.horizon = 30;
+  return p;
+}
+
+SolverConfig Iterations(int n) {
+  SolverConfig c;
+  c.budget.iterations = n;
+  return c;
+}
+
+TEST(Mcts, ProgressiveWideningGivesCeilKNAlphaChildren) {
+  for (const auto& [k, alpha] : {std::pair{1.0, 0.5}, {0.5, 0.7}, {1.0, 0.0}, {0.3, 1.0}}) {
+    for (int n : {1, 2, 5, 37, 200}) {
+      Walk1d w(NoFailure());
+      SolverConfig c = Iterations(n);
+      c.mcts.k = k;
+      c.mcts.alpha = alpha;
+      c.mcts.max_depth = 8;
+      Mcts mcts(w, c);
+      mcts.Run();
+      const auto& nodes = mcts.nodes();
+      EXPECT_EQ(nodes[0].children.size(), std::ceil(k * std::pow(n, alpha))) << k << " " << alpha << " " << n;
+      // Every other node: N is its visits less the one that created it, and a node never
+      // passed through (N = 0) or at the depth limit has no children.
+      for (std::size_t i = 1; i < nodes.size(); ++i) {
+        const auto& node = nodes[i];
+        const auto passes = static_cast<double>(node.visits - 1);
+        const double expected = node.depth >= 8 || passes == 0 ? 0.0 : std::ceil(k * std::pow(passes, alpha));
+        ASSERT_EQ(static_cast<double>(node.children.size()), expected) << "node " << i << " k " << k << " alpha " << alpha;
+      }
+    }
+  }
+}
+
+TEST(Mcts, UcbScoreIsMeanPlusExplorationBonus) {
+  EXPECT_DOUBLE_EQ(UcbScore(-2.0, 4, 100, 3.0), -2.0 + 3.0 * std::sqrt(std::log(100.0) / 4.0));
+  EXPECT_DOUBLE_EQ(UcbScore(-2.0, 4, 1, 3.0), -2.0);  // ln 1 = 0: the first choice is greedy
+}
+
+TEST(Mcts, UcbConcentratesOnTheBestFirstSeedOfATwoStepProblem) {
+  testing::TwoStep sim;
+  SolverConfig c = Iterations(400);
+  c.mcts.c = 0.01;  // the values differ by hundredths: a small c exploits them
+  Mcts mcts(sim, c);
+  const SolverResult result = mcts.Run();
+  const auto& nodes = mcts.nodes();
+  ASSERT_EQ(nodes[0].children.size(), 20u);  // ceil(sqrt(400))
+  std::size_t best = 0, most_visited = 0;
+  for (std::size_t child : nodes[0].children) {
+    const auto& n = nodes[child];
+    // Every continuation fails at once, with log-likelihood 0: Q is exactly the first step's.
+    EXPECT_EQ(n.q, testing::TwoStep::FirstStepLogLikelihood(n.action));
+    if (best == 0 || n.q > nodes[best].q) best = child;
+    if (most_visited == 0 || n.visits > nodes[most_visited].visits) most_visited = child;
+  }
+  // Greedy but for a small bonus, the search moves to each better child as widening finds it,
+  // and the best one, once found, takes most of the iterations.
+  EXPECT_EQ(most_visited, best);
+  ASSERT_FALSE(result.failures.empty());
+  EXPECT_EQ(result.failures[0].actions.front(), nodes[best].action);
+  EXPECT_EQ(result.failures[0].log_likelihood, nodes[best].q);
+  EXPECT_EQ(result.failures[0].EventStep(), 2u);
+}
+
+// Everything of two results but the wall time.
+void ExpectSameSearch(const SolverResult& a, const SolverResult& b, bool same_replays = true) {
+  EXPECT_EQ(a.failures, b.failures);
+  EXPECT_EQ(a.stats.iterations, b.stats.iterations);
+  EXPECT_EQ(a.stats.sim_steps, b.stats.sim_steps);
+  EXPECT_EQ(a.stats.failures_by_kind, b.stats.failures_by_kind);
+  EXPECT_EQ(a.stats.best_over_time, b.stats.best_over_time);
+  EXPECT_EQ(a.stats.tree_nodes, b.stats.tree_nodes);
+  if (same_replays) {
+    EXPECT_EQ(a.stats.replay_steps, b.stats.replay_steps);
+    EXPECT_EQ(a.stats.stored_snapshots, b.stats.stored_snapshots);
+  }
+}
+
+TEST(Mcts, AMemoryCapReplaysFromTheNearestSnapshotWithTheSameResult) {
+  SolverConfig c = Iterations(3000);
+  c.mcts.max_depth = 20;
+  Walk1d free_sim, capped_sim, none_sim;
+  Mcts free(free_sim, c);
+  const SolverResult uncapped = free.Run();
+  c.mcts.max_snapshots = 40;
+  Mcts capped(capped_sim, c);
+  const SolverResult with_cap = capped.Run();
+  c.mcts.max_snapshots = 0;
+  Mcts none(none_sim, c);
+  const SolverResult without_snapshots = none.Run();
+
+  ASSERT_FALSE(uncapped.failures.empty());
+  EXPECT_EQ(uncapped.stats.replay_steps, 0);
+  EXPECT_EQ(with_cap.stats.stored_snapshots, 41);  // the root's and 40 more
+  EXPECT_EQ(without_snapshots.stats.stored_snapshots, 1);
+  EXPECT_GT(with_cap.stats.replay_steps, 0);
+  EXPECT_GT(without_snapshots.stats.replay_steps, with_cap.stats.replay_steps);
+  ExpectSameSearch(uncapped, with_cap, false);
+  ExpectSameSearch(uncapped, without_snapshots, false);
+  // The same tree, and the same state loaded for its deepest node.
+  ASSERT_EQ(free.nodes().size(), none.nodes().size());
+  std::size_t deepest = 0;
+  for (std::size_t i = 0; i < free.nodes().size(); ++i) {
+    ASSERT_EQ(free.nodes()[i].action, none.nodes()[i].action);
+    ASSERT_EQ(free.nodes()[i].visits, none.nodes()[i].visits);
+    ASSERT_EQ(free.nodes()[i].q, none.nodes()[i].q);
+    if (!free.nodes()[i].terminal && free.nodes()[i].depth > free.nodes()[deepest].depth) deepest = i;
+  }
+  EXPECT_GE(free.nodes()[deepest].depth, 5);
+  free.LoadState(deepest);
+  none.LoadState(deepest);
+  EXPECT_EQ(free_sim.x(), none_sim.x());
+  EXPECT_EQ(none_sim.t(), free.nodes()[deepest].depth);
+}
+
+TEST(Mcts, TerminalNodesKeepNoSnapshotAndTheTreeStaysWithinMaxDepth) {
+  Walk1d w;
+  SolverConfig c = Iterations(2000);
+  c.mcts.max_depth = 4;
+  Mcts mcts(w, c);
+  mcts.Run();
+  for (const auto& n : mcts.nodes()) {
+    EXPECT_LE(n.depth, 4);
+    EXPECT_EQ(n.snapshot == nullptr, n.terminal);
+  }
+}
+
+}  // namespace
+}  // namespace mldm::ast

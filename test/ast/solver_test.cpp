@@ -1,0 +1,185 @@
+// One set of checks run against every solver (as OMPL's PlannerTest does for planners):
+// repeatability bit for bit, traces that replay, budgets kept; then what each one is for.
+#include "ast/solver.h"
+
+#include <cmath>
+#include <ostream>
+
+#include <gtest/gtest.h>
+
+#include "ast/cem.h"
+#include "ast/mcts.h"
+#include "ast/walk1d.h"
+#include "sim/input.h"
+#include "test_simulations.h"
+
+namespace mldm::ast {
+namespace {
+
+struct Variant {
+  std::string solver;
+  bool per_step = false;
+};
+
+std::string Name(const ::testing::TestParamInfo<Variant>& info) {
+  return info.param.solver + (info.param.per_step ? "_per_step" : "");
+}
+void PrintTo(const Variant& v, std::ostream* os) { *os << v.solver << (v.per_step ? " per step" : ""); }
+
+class EverySolver : public ::testing::TestWithParam<Variant> {
+ protected:
+  SolverConfig Config(std::uint64_t seed, int iterations) const {
+    SolverConfig c;
+    c.seed = seed;
+    c.budget.iterations = iterations;
+    c.cem.per_step = GetParam().per_step;
+    return c;
+  }
+  SolverResult Solve(const SolverConfig& c) const {
+    Walk1d w;
+    return MakeSolver(GetParam().solver, c)->Solve(w);
+  }
+};
+
+void ExpectSameSearch(const SolverResult& a, const SolverResult& b) {
+  EXPECT_EQ(a.failures, b.failures);
+  EXPECT_EQ(a.stats.iterations, b.stats.iterations);
+  EXPECT_EQ(a.stats.sim_steps, b.stats.sim_steps);
+  EXPECT_EQ(a.stats.replay_steps, b.stats.replay_steps);
+  EXPECT_EQ(a.stats.failures_by_kind, b.stats.failures_by_kind);
+  EXPECT_EQ(a.stats.best_over_time, b.stats.best_over_time);
+  EXPECT_EQ(a.stats.tree_nodes, b.stats.tree_nodes);
+  EXPECT_EQ(a.stats.stored_snapshots, b.stats.stored_snapshots);
+}
+
+TEST_P(EverySolver, SameSeedSameResultBitForBit) {
+  const SolverResult a = Solve(Config(3, 1500)), b = Solve(Config(3, 1500));
+  ASSERT_FALSE(a.failures.empty());
+  ExpectSameSearch(a, b);
+  EXPECT_EQ(ToJson(SolverResult{a.failures, {}}).dump(), ToJson(SolverResult{b.failures, {}}).dump());
+  const SolverResult other = Solve(Config(4, 1500));
+  EXPECT_NE(a.failures.front().actions, other.failures.front().actions);
+}
+
+TEST_P(EverySolver, EveryFailureReplaysExactly) {
+  const SolverResult r = Solve(Config(5, 1500));
+  ASSERT_FALSE(r.failures.empty());
+  EXPECT_LE(r.failures.size(), 10u);
+  Walk1d w;
+  for (std::size_t i = 0; i < r.failures.size(); ++i) {
+    const Trace& t = r.failures[i];
+    EXPECT_EQ(Replay(w, t), t);
+    EXPECT_TRUE(t.event);
+    EXPECT_EQ(t.event_kind, "crossing");
+    EXPECT_EQ(t.distance, 0.0);
+    if (i > 0) {
+      EXPECT_GE(r.failures[i - 1].log_likelihood, t.log_likelihood);
+    }
+  }
+  ASSERT_FALSE(r.stats.best_over_time.empty());
+  EXPECT_EQ(r.stats.best_over_time.back().log_likelihood, r.failures.front().log_likelihood);
+  for (std::size_t i = 1; i < r.stats.best_over_time.size(); ++i) {
+    EXPECT_GT(r.stats.best_over_time[i].log_likelihood, r.stats.best_over_time[i - 1].log_likelihood);
+    EXPECT_GE(r.stats.best_over_time[i].sim_steps, r.stats.best_over_time[i - 1].sim_steps);
+  }
+  EXPECT_GE(r.stats.failures_by_kind.at("crossing"), static_cast<std::int64_t>(r.failures.size()));
+}
+
+TEST_P(EverySolver, StopsAtTheFirstBudgetReached) {
+  EXPECT_EQ(Solve(Config(1, 321)).stats.iterations, 321);
+  SolverConfig c = Config(1, 0);
+  c.budget.sim_steps = 5000;
+  const Stats s = Solve(c).stats;
+  // Checked between iterations: the last episode (at most 30 steps) finishes.
+  EXPECT_GE(s.sim_steps, 5000);
+  EXPECT_LT(s.sim_steps, 5000 + 30);
+  c.budget.iterations = 10;
+  EXPECT_EQ(Solve(c).stats.iterations, 10);
+  // A wall-clock budget ends too (how many iterations it allows is not repeatable).
+  c = Config(1, 0);
+  c.budget.seconds = 0.01;
+  EXPECT_GE(Solve(c).stats.iterations, 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(Ast, EverySolver,
+                         ::testing::Values(Variant{"mcts"}, Variant{"random"}, Variant{"cem"}, Variant{"cem", true}), Name);
+
+// The acceptance figure: on the classic walk (start 0, threshold 10, horizon 30, sigma 1) and
+// the same number of simulator steps, MCTS finds more likely failures than random search,
+// on the mean over five seeds (docs/AST.md lists the per-seed values).
+TEST(Solvers, MctsFindsLikelierWalkFailuresThanRandomSearchForTheSameSteps) {
+  double mcts_sum = 0.0, random_sum = 0.0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    SolverConfig c;
+    c.seed = seed;
+    c.budget.iterations = 0;
+    c.budget.sim_steps = 10000;
+    Walk1d w;
+    const SolverResult mcts = MakeSolver("mcts", c)->Solve(w);
+    const SolverResult random = MakeSolver("random", c)->Solve(w);
+    ASSERT_FALSE(mcts.failures.empty());
+    ASSERT_FALSE(random.failures.empty());
+    mcts_sum += mcts.failures.front().log_likelihood;
+    random_sum += random.failures.front().log_likelihood;
+  }
+  EXPECT_GT(mcts_sum / 5, random_sum / 5 + 1.0) << "MCTS " << mcts_sum / 5 << ", random " << random_sum / 5;
+}
+
+TEST(Solvers, CemMovesItsProposalTowardFailureAndReportsNominalLikelihoods) {
+  SolverConfig c;
+  c.budget.iterations = 2000;
+  Walk1d w;
+  std::vector<Proposal> fitted;
+  const SolverResult r = RunCem(w, c, &fitted);
+  ASSERT_EQ(fitted.size(), 1u);
+  // Failures at either side pull the mean off 0 toward one of them, steps well above the
+  // 10 / 30 a failure at the horizon needs.
+  EXPECT_GT(std::fabs(fitted[0].mean[0]), 0.5);
+  ASSERT_FALSE(r.failures.empty());
+  const Trace& best = r.failures.front();
+  ASSERT_EQ(best.proposals.size(), best.actions.size());
+  // The reported likelihoods are the nominal densities of the walk's increments.
+  w.Reset(c.reset_seed);
+  for (std::size_t t = 0; t < best.actions.size(); ++t) {
+    w.StepUnder(best.actions[t], best.proposals[t]);
+    EXPECT_EQ(best.log_likelihoods[t], NormalLogDensity(w.LastDisturbance()[0], 0.0, 1.0));
+  }
+  // Under the fitted proposal failures are common, not one in ten as under the nominal.
+  EXPECT_GT(r.stats.failures_by_kind.at("crossing"), 2000 / 2);
+}
+
+TEST(Solvers, CemNeedsASimulationThatAcceptsProposals) {
+  testing::TwoStep sim;
+  EXPECT_THROW(MakeSolver("cem", SolverConfig{})->Solve(sim), sim::InputError);
+}
+
+TEST(SolverConfig, ParametersBySetAndValidation) {
+  SolverConfig c;
+  sim::ConfigRegistry registry;
+  RegisterSolverConfig(registry, c);
+  registry.Set("ast.mcts.k=0.5");
+  registry.Set("ast.cem.per_step=true");
+  registry.Set("ast.budget.sim_steps=300");
+  EXPECT_EQ(c.mcts.k, 0.5);
+  EXPECT_TRUE(c.cem.per_step);
+  EXPECT_EQ(c.budget.sim_steps, 300);
+  EXPECT_THROW(registry.Set("ast.mcts.kk=1"), sim::InputError);
+  EXPECT_THROW(registry.Set("ast.mcts.alpha=2"), sim::InputError);
+  EXPECT_THROW(registry.Set("ast.top_k=0"), sim::InputError);
+  SolverConfig bad;
+  bad.budget = {0, 0, 0.0};
+  EXPECT_THROW(bad.Validate(), sim::InputError);
+  bad = SolverConfig{};
+  bad.mcts.c = std::nan("");
+  EXPECT_THROW(MakeSolver("mcts", bad), sim::InputError);
+  try {
+    MakeSolver("annealing", SolverConfig{});
+    FAIL() << "no error";
+  } catch (const sim::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("annealing"), std::string::npos);
+  }
+  for (const auto& name : SolverNames()) EXPECT_EQ(MakeSolver(name, SolverConfig{})->Name(), name);
+}
+
+}  // namespace
+}  // namespace mldm::ast

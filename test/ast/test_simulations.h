@@ -1,0 +1,41 @@
+// Small simulations with known answers for the AST tests.
+#pragma once
+
+#include <memory>
+
+#include "ast/simulation.h"
+
+namespace mldm::ast::testing {
+
+// Two steps and always a failure at the second: the first step's log-likelihood is a known
+// function of its seed, the second's is 0. So the value of a first action is exactly
+// FirstStepLogLikelihood(seed), and the best episode starts with the best first seed tried.
+class TwoStep final : public Simulation {
+ public:
+  static double FirstStepLogLikelihood(std::uint64_t seed) { return -static_cast<double>(seed % 100000) / 10000.0; }
+
+  std::vector<Disturbance> Disturbances() const override { return {{"choice", 0.0, 1.0}}; }
+  std::vector<std::string> EventKinds() const override { return {"second_step"}; }
+  void Reset(std::uint64_t) override { t_ = 0; }
+  StepResult Step(std::uint64_t seed) override {
+    ++t_;
+    StepResult r;
+    r.log_likelihood = t_ == 1 ? FirstStepLogLikelihood(seed) : 0.0;
+    r.proposal_log_likelihood = r.log_likelihood;
+    r.event = r.done = t_ == 2;
+    r.distance = Distance();
+    return r;
+  }
+  double Distance() const override { return t_ >= 2 ? 0.0 : 1.0; }
+  std::shared_ptr<const SimState> Save() const override { return std::make_shared<State>(t_); }
+  void Restore(const SimState& s) override { t_ = dynamic_cast<const State&>(s).t; }
+
+ private:
+  struct State : SimState {
+    explicit State(int t_in) : t(t_in) {}
+    int t;
+  };
+  int t_ = 0;
+};
+
+}  // namespace mldm::ast::testing
