@@ -33,11 +33,24 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
+include(GNUInstallDirs)
 add_subdirectory(sim)
 add_subdirectory(planner)
 add_subdirectory(ast)
 add_subdirectory(search)
 add_subdirectory(app)
+
+# `cmake --install` gives headers, static libraries and a CMake package: find_package(mldm_ast)
+# then provides mldm::base, mldm::sim, mldm::planner, mldm::ast and mldm::search.
+include(CMakePackageConfigHelpers)
+set(MLDM_PACKAGE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/mldm_ast)
+install(EXPORT mldm_astTargets NAMESPACE mldm:: DESTINATION ${MLDM_PACKAGE_DIR})
+configure_package_config_file(cmake/mldm_astConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/mldm_astConfig.cmake
+  INSTALL_DESTINATION ${MLDM_PACKAGE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/mldm_astConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mldm_astConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/mldm_astConfigVersion.cmake
+  DESTINATION ${MLDM_PACKAGE_DIR})
 
 if(MLDM_BUILD_TESTS)
   enable_testing()

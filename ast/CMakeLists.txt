@@ -14,4 +14,7 @@ add_library(mldm_ast
 )
 add_library(mldm::ast ALIAS mldm_ast)
 target_link_libraries(mldm_ast PUBLIC mldm::base)
-set_target_properties(mldm_ast PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(mldm_ast PROPERTIES EXPORT_NAME ast POSITION_INDEPENDENT_CODE ON)
+
+install(TARGETS mldm_ast EXPORT mldm_astTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ast FILES_MATCHING PATTERN "*.h")

@@ -9,9 +9,9 @@ add_library(mldm_base
 add_library(mldm::base ALIAS mldm_base)
 target_include_directories(mldm_base PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-  $<INSTALL_INTERFACE:include>)
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(mldm_base PUBLIC nlohmann_json::nlohmann_json)
-set_target_properties(mldm_base PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(mldm_base PROPERTIES EXPORT_NAME base POSITION_INDEPENDENT_CODE ON)
 
 add_library(mldm_sim
   coverage.cpp
@@ -31,4 +31,7 @@ add_library(mldm::sim ALIAS mldm_sim)
 target_link_libraries(mldm_sim
   PUBLIC mldm::base
   PRIVATE box2d::box2d PkgConfig::CAIRO)
-set_target_properties(mldm_sim PROPERTIES OUTPUT_NAME mldm_sim POSITION_INDEPENDENT_CODE ON)
+set_target_properties(mldm_sim PROPERTIES OUTPUT_NAME mldm_sim EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
+
+install(TARGETS mldm_base mldm_sim EXPORT mldm_astTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sim FILES_MATCHING PATTERN "*.h")

@@ -31,9 +31,17 @@ add_test(NAME cli.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inp
 add_test(NAME cli.docs_config COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/docs_config_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.explore_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/explore_render_test.sh $<TARGET_FILE:mldm-ast>)
 
+# A sanitized build installs sanitized libraries: the example must link the runtime too.
+if(MLDM_SANITIZE)
+  set(example_flags "-fsanitize=address,undefined -fno-omit-frame-pointer")
+endif()
+add_test(NAME install.custom_simulation
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_example_test.sh ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR}
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CXX_COMPILER} "${example_flags}")
+
 if(MLDM_SANITIZE)
   # Applies to the tests discovered above at ctest time, and to the command-line tests.
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/sanitizer_env.cmake)
-  set_tests_properties(cli.bad_input cli.explore_render cli.docs_config PROPERTIES
+  set_tests_properties(cli.bad_input cli.explore_render cli.docs_config install.custom_simulation PROPERTIES
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 endif()
