@@ -34,7 +34,7 @@ struct MctsParams {
   double k = 1.0;
   double alpha = 0.5;
   // UCB1 exploration constant, in the units of the AST reward (nats).
-  double c = 100.0;
+  double c = 300.0;
   int max_depth = 100;  // tree depth; rollouts go on below it to the end of the episode
   // The memory cap: once this many nodes (besides the root) hold a snapshot, new nodes keep
   // none, and loading one restores the nearest ancestor's snapshot and replays the actions
