@@ -1,6 +1,5 @@
 #include "ast/solver.h"
 
-#include <climits>
 #include <functional>
 
 #include "ast/cem.h"
@@ -11,11 +10,11 @@
 namespace mldm::ast {
 
 void RegisterSolverConfig(sim::ConfigRegistry& r, SolverConfig& c, const std::string& k) {
-  r.Add(k + "budget.iterations", &c.budget.iterations, 0, INT_MAX, "stop after this many iterations (episodes); 0: no limit");
-  r.Add(k + "budget.sim_steps", &c.budget.sim_steps, 0, INT_MAX, "stop after this many simulator steps; 0: no limit");
+  r.Add(k + "budget.iterations", &c.budget.iterations, 0, 1000000000, "stop after this many iterations (episodes); 0: no limit");
+  r.Add(k + "budget.sim_steps", &c.budget.sim_steps, 0, 1000000000, "stop after this many simulator steps; 0: no limit");
   r.Add(k + "budget.seconds", &c.budget.seconds, 0, 1e7, "stop after this wall-clock time (not repeatable); 0: no limit");
   r.Add(k + "top_k", &c.top_k, 1, 1000000, "failures kept, the most likely distinct ones");
-  r.Add(k + "max_steps", &c.max_steps, 1, INT_MAX, "an episode still running after this many steps ends as a miss");
+  r.Add(k + "max_steps", &c.max_steps, 1, 1000000000, "an episode still running after this many steps ends as a miss");
   r.Add(k + "reward.alpha", &c.reward.alpha, 0, 1e12, "penalty of an episode that ends without a failure");
   r.Add(k + "reward.beta", &c.reward.beta, 0, 1e12, "penalty per unit of distance to failure at the end of a miss");
   r.Add(k + "reward.shaping", &c.reward.shaping, 0, 1e12, "weight of the shaping potential -distance (0: off)");
@@ -24,7 +23,7 @@ void RegisterSolverConfig(sim::ConfigRegistry& r, SolverConfig& c, const std::st
   r.Add(k + "mcts.alpha", &c.mcts.alpha, 0, 1, "progressive widening exponent");
   r.Add(k + "mcts.c", &c.mcts.c, 0, 1e12, "UCB1 exploration constant (reward units)");
   r.Add(k + "mcts.max_depth", &c.mcts.max_depth, 1, 1000000, "tree depth; rollouts continue below it");
-  r.Add(k + "mcts.max_snapshots", &c.mcts.max_snapshots, 0, INT_MAX, "memory cap: nodes that store a snapshot (beyond: replay)");
+  r.Add(k + "mcts.max_snapshots", &c.mcts.max_snapshots, 0, 1000000000, "memory cap: nodes that store a snapshot (beyond: replay)");
   r.Add(k + "cem.population", &c.cem.population, 2, 10000000, "episodes per generation");
   r.Add(k + "cem.elite_fraction", &c.cem.elite_fraction, 1e-6, 1, "share of a generation the proposal is fitted to");
   r.Add(k + "cem.smoothing", &c.cem.smoothing, 0.01, 1, "weight of the new fit against the old proposal");

@@ -16,7 +16,7 @@ void Walk1dParams::Validate() const {
 
 void RegisterWalk1dParams(sim::ConfigRegistry& r, Walk1dParams& p, const std::string& k) {
   r.Add(k + "start", &p.start, -1e6, 1e6, "x_0");
-  r.Add(k + "threshold", &p.threshold, 1e-6, 1e6, "the event: |x| reaches this");
+  r.Add(k + "threshold", &p.threshold, 1e-6, 1e6, "the event: the walk gets this far from 0");
   r.Add(k + "horizon", &p.horizon, 1, 1000000, "steps in an episode");
   r.Add(k + "sigma", &p.sigma, 1e-6, 1e6, "standard deviation of a step");
 }
