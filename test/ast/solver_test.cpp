@@ -3,7 +3,9 @@
 #include "ast/solver.h"
 
 #include <cmath>
+#include <fstream>
 #include <ostream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -179,6 +181,22 @@ TEST(SolverConfig, ParametersBySetAndValidation) {
     EXPECT_NE(std::string(e.what()).find("annealing"), std::string::npos);
   }
   for (const auto& name : SolverNames()) EXPECT_EQ(MakeSolver(name, SolverConfig{})->Name(), name);
+}
+
+TEST(SolverConfig, DocsListEveryParameterWithItsDefault) {
+  std::ifstream in(std::string(MLDM_SOURCE_DIR) + "/docs/AST.md");
+  std::stringstream doc;
+  doc << in.rdbuf();
+  SolverConfig c;
+  sim::ConfigRegistry solver;
+  RegisterSolverConfig(solver, c);
+  EXPECT_NE(doc.str().find(solver.MarkdownTable()), std::string::npos)
+      << "docs/AST.md: update the solver parameter table to\n" << solver.MarkdownTable();
+  Walk1dParams w;
+  sim::ConfigRegistry walk;
+  RegisterWalk1dParams(walk, w);
+  EXPECT_NE(doc.str().find(walk.MarkdownTable()), std::string::npos)
+      << "docs/AST.md: update the walk1d parameter table to\n" << walk.MarkdownTable();
 }
 
 }  // namespace
