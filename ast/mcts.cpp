@@ -123,6 +123,7 @@ void Mcts::Iterate() {
       leaf_return = Rollout(n);
       break;
     }
+    // Counting this pass, so that a node passed through N times has ceil(k N^alpha) children.
     const double widen_to = config_.mcts.k * std::pow(static_cast<double>(Descents(n) + 1), config_.mcts.alpha);
     if (static_cast<double>(nodes_[n].children.size()) < widen_to) {
       const std::size_t child = Expand(n);

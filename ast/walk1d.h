@@ -28,7 +28,7 @@ struct Walk1dParams {
 // naming the key and the value.
 void RegisterWalk1dParams(sim::ConfigRegistry& registry, Walk1dParams& params, const std::string& prefix = "");
 
-class Walk1d : public Simulation {
+class Walk1d final : public Simulation {
  public:
   // Validates `params`.
   explicit Walk1d(const Walk1dParams& params = {});

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "ast/walk1d.h"
-#include "test_simulations.h"
+#include "test_support.h"
 
 namespace mldm::ast {
 namespace {
@@ -78,20 +78,6 @@ TEST(Mcts, UcbConcentratesOnTheBestFirstSeedOfATwoStepProblem) {
   EXPECT_EQ(result.failures[0].EventStep(), 2u);
 }
 
-// Everything of two results but the wall time.
-void ExpectSameSearch(const SolverResult& a, const SolverResult& b, bool same_replays = true) {
-  EXPECT_EQ(a.failures, b.failures);
-  EXPECT_EQ(a.stats.iterations, b.stats.iterations);
-  EXPECT_EQ(a.stats.sim_steps, b.stats.sim_steps);
-  EXPECT_EQ(a.stats.failures_by_kind, b.stats.failures_by_kind);
-  EXPECT_EQ(a.stats.best_over_time, b.stats.best_over_time);
-  EXPECT_EQ(a.stats.tree_nodes, b.stats.tree_nodes);
-  if (same_replays) {
-    EXPECT_EQ(a.stats.replay_steps, b.stats.replay_steps);
-    EXPECT_EQ(a.stats.stored_snapshots, b.stats.stored_snapshots);
-  }
-}
-
 TEST(Mcts, AMemoryCapReplaysFromTheNearestSnapshotWithTheSameResult) {
   SolverConfig c = Iterations(3000);
   c.mcts.max_depth = 20;
@@ -111,8 +97,8 @@ TEST(Mcts, AMemoryCapReplaysFromTheNearestSnapshotWithTheSameResult) {
   EXPECT_EQ(without_snapshots.stats.stored_snapshots, 1);
   EXPECT_GT(with_cap.stats.replay_steps, 0);
   EXPECT_GT(without_snapshots.stats.replay_steps, with_cap.stats.replay_steps);
-  ExpectSameSearch(uncapped, with_cap, false);
-  ExpectSameSearch(uncapped, without_snapshots, false);
+  testing::ExpectSameSearch(uncapped, with_cap, false);
+  testing::ExpectSameSearch(uncapped, without_snapshots, false);
   // The same tree, and the same state loaded for its deepest node.
   ASSERT_EQ(free.nodes().size(), none.nodes().size());
   std::size_t deepest = 0;

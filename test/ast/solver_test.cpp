@@ -13,7 +13,7 @@
 #include "ast/mcts.h"
 #include "ast/walk1d.h"
 #include "sim/input.h"
-#include "test_simulations.h"
+#include "test_support.h"
 
 namespace mldm::ast {
 namespace {
@@ -43,21 +43,10 @@ class EverySolver : public ::testing::TestWithParam<Variant> {
   }
 };
 
-void ExpectSameSearch(const SolverResult& a, const SolverResult& b) {
-  EXPECT_EQ(a.failures, b.failures);
-  EXPECT_EQ(a.stats.iterations, b.stats.iterations);
-  EXPECT_EQ(a.stats.sim_steps, b.stats.sim_steps);
-  EXPECT_EQ(a.stats.replay_steps, b.stats.replay_steps);
-  EXPECT_EQ(a.stats.failures_by_kind, b.stats.failures_by_kind);
-  EXPECT_EQ(a.stats.best_over_time, b.stats.best_over_time);
-  EXPECT_EQ(a.stats.tree_nodes, b.stats.tree_nodes);
-  EXPECT_EQ(a.stats.stored_snapshots, b.stats.stored_snapshots);
-}
-
 TEST_P(EverySolver, SameSeedSameResultBitForBit) {
   const SolverResult a = Solve(Config(3, 1500)), b = Solve(Config(3, 1500));
   ASSERT_FALSE(a.failures.empty());
-  ExpectSameSearch(a, b);
+  testing::ExpectSameSearch(a, b);
   EXPECT_EQ(ToJson(SolverResult{a.failures, {}}).dump(), ToJson(SolverResult{b.failures, {}}).dump());
   const SolverResult other = Solve(Config(4, 1500));
   EXPECT_NE(a.failures.front().actions, other.failures.front().actions);

@@ -1,9 +1,13 @@
-// Small simulations with known answers for the AST tests.
+// For the AST tests: a small simulation with a known answer, and the comparison of two
+// searches that must be the same.
 #pragma once
 
 #include <memory>
 
+#include <gtest/gtest.h>
+
 #include "ast/simulation.h"
+#include "ast/solver.h"
 
 namespace mldm::ast::testing {
 
@@ -37,5 +41,20 @@ class TwoStep final : public Simulation {
   };
   int t_ = 0;
 };
+
+// Everything of two results but the wall time; the replay figures too unless told not to
+// (a memory cap changes them and nothing else).
+inline void ExpectSameSearch(const SolverResult& a, const SolverResult& b, bool same_replays = true) {
+  EXPECT_EQ(a.failures, b.failures);
+  EXPECT_EQ(a.stats.iterations, b.stats.iterations);
+  EXPECT_EQ(a.stats.sim_steps, b.stats.sim_steps);
+  EXPECT_EQ(a.stats.failures_by_kind, b.stats.failures_by_kind);
+  EXPECT_EQ(a.stats.best_over_time, b.stats.best_over_time);
+  EXPECT_EQ(a.stats.tree_nodes, b.stats.tree_nodes);
+  if (same_replays) {
+    EXPECT_EQ(a.stats.replay_steps, b.stats.replay_steps);
+    EXPECT_EQ(a.stats.stored_snapshots, b.stats.stored_snapshots);
+  }
+}
 
 }  // namespace mldm::ast::testing
