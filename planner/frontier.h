@@ -21,7 +21,7 @@ struct Frontier {
 };
 
 struct FrontierParams {
-  int min_cells = 4;            // smaller clusters are noise
+  int min_cells = 2;            // smaller clusters are noise (a narrow opening, 1.5 m, gives 3)
   double max_extent_m = 6.0;    // larger clusters are split so that each frontier is local
   double gain_radius_m = 4.0;   // the coverage radius: what the robot would see from there
   // "coverage": the edge of the covered area, gain = uncovered area (the coverage planners);

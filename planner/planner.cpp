@@ -94,6 +94,7 @@ void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
   r.Add(k + "exec.progress_timeout_s", &c.exec.progress_timeout_s, 1, 600, "a global target not approached within this is blacklisted");
   r.Add(k + "exec.progress_m", &c.exec.progress_m, 0, 50, "approach that counts as progress");
   r.Add(k + "exec.idle_timeout_s", &c.exec.idle_timeout_s, 1, 600, "the local policy covering nothing this long: the area around its goal is written off");
+  r.Add(k + "exec.kino_period_s", &c.exec.kino_period_s, 0, 10, "x_kino is solved again this often while tracking");
   r.Add(k + "exec.stuck_time_s", &c.exec.stuck_time_s, 1, 600, "within stuck_radius_m this long with a plan: the way ahead is marked impassable");
   r.Add(k + "exec.stuck_radius_m", &c.exec.stuck_radius_m, 0.1, 50, "see stuck_time_s");
   r.Add(k + "exec.nogo_radius_m", &c.exec.nogo_radius_m, 0.1, 5, "radius of a place marked impassable");
@@ -314,6 +315,7 @@ void Planner::Activate(PolicyKind kind, const PolicyEval& eval) {
   }
   path_ = eval.astar_path;
   kino_ = eval.kino;
+  kino_fresh_ = true;
   goal_ = eval.astar_path.empty() ? eval.goal : eval.astar_path.back();
   local_plan_ = kind == PolicyKind::kLocal ? eval.route : std::vector<sim::Vec2>{};
   global_frontier_ = kind == PolicyKind::kGlobal ? eval.frontier : -1;
@@ -708,9 +710,20 @@ sim::VelocityCommand Planner::Track(const sim::World& world, const sim::EpisodeS
   }
   std::vector<sim::Vec2> rest{pose.position()};
   rest.insert(rest.end(), path_.begin() + static_cast<std::ptrdiff_t>(std::min(nearest + 1, path_.size() - 1)), path_.end());
-  kino_ = PlanKinodynamic(config_.kino, robot_, pose, state.odometry.v_mps, state.odometry.omega_rps, rest, costs_.get(),
-                          &kino_);
-  const sim::VelocityCommand cmd = kino_.controls.front();
+  // Receding horizon: x_kino is solved again every kino_period_s (and after each cycle); in
+  // between, the robot plays the latest solution's controls on.
+  sim::VelocityCommand cmd;
+  const auto step = static_cast<std::size_t>(std::floor((now - kino_time_s_) / config_.kino.dt_s));
+  if (kino_fresh_ || now - kino_time_s_ >= config_.exec.kino_period_s || kino_.controls.empty() ||
+      step >= kino_.controls.size()) {
+    kino_ = PlanKinodynamic(config_.kino, robot_, pose, state.odometry.v_mps, state.odometry.omega_rps, rest, costs_.get(),
+                            &kino_);
+    kino_time_s_ = now;
+    kino_fresh_ = false;
+    cmd = kino_.controls.front();
+  } else {
+    cmd = kino_.controls[step];
+  }
   const sim::VelocityCommand guarded = Guard(state, cmd);
   if (guarded.v_mps != cmd.v_mps || guarded.omega_rps != cmd.omega_rps) {
     next_cycle_s_ = std::min(next_cycle_s_, now + 0.2);  // the plan ran into something: replan soon

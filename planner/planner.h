@@ -71,6 +71,7 @@ struct ExecParams {
   // The stuck watchdog: within stuck_radius_m for stuck_time_s with a plan, the stretch of x_A*
   // just ahead is marked impassable (nogo_radius_m) for blacklist_s and the goal blacklisted.
   double idle_timeout_s = 15.0;  // the local policy active this long without new believed coverage: goal blacklisted
+  double kino_period_s = 0.4;     // x_kino is solved again this often while tracking (every other scan)
   double stuck_time_s = 20.0;
   double stuck_radius_m = 2.0;
   double nogo_radius_m = 0.6;
@@ -171,7 +172,9 @@ class Planner final : public Controller {
   std::vector<sim::Vec2> path_;  // x_A* being tracked
   std::vector<sim::Vec2> local_plan_;  // the local policy's cells behind the current local x_A*
   int global_frontier_ = -1;     // the frontier of the current global plan
-  KinoResult kino_;              // the latest x_kino
+  KinoResult kino_;              // the latest x_kino,
+  double kino_time_s_ = -1e9;    // solved then,
+  bool kino_fresh_ = true;       // or from a new plan, not yet solved from the robot's pose
   std::deque<std::pair<double, bool>> local_history_, global_history_;
   int committed_frontier_ = -1;  // HCP / HFE: the frontier kept until reached
   sim::Vec2 committed_goal_;
