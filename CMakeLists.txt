@@ -17,6 +17,15 @@ option(MLDM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(MLDM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MLDM_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 
+# Link-time optimization in optimized builds when the toolchain has it: about 10% off a
+# planner episode (docs/PERFORMANCE.md), and the results are bit for bit the same.
+include(CheckIPOSupported)
+check_ipo_supported(RESULT MLDM_IPO_SUPPORTED OUTPUT MLDM_IPO_MESSAGE LANGUAGES CXX)
+option(MLDM_LTO "Build with link-time optimization (Release and RelWithDebInfo)" ${MLDM_IPO_SUPPORTED})
+if(MLDM_LTO AND NOT MLDM_SANITIZE AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+endif()
+
 # Bit-for-bit determinism: no fused multiply-add contraction, no fast-math.
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -ffp-contract=off)
 if(MLDM_SANITIZE)

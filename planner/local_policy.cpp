@@ -108,9 +108,6 @@ double ViewGainT(const LocalIrm& irm, const std::vector<ViewCell>& stencil, int 
 double ViewGain(const LocalIrm& irm, const std::vector<ViewCell>& stencil, int x, int y, CellSet& collected) {
   return ViewGainT<true>(irm, stencil, x, y, collected);
 }
-double PeekViewGain(const LocalIrm& irm, const std::vector<ViewCell>& stencil, int x, int y, const CellSet& collected) {
-  return ViewGainT<false>(irm, stencil, x, y, collected);
-}
 
 struct Beam {
   std::vector<int> cells;  // path, as local-grid indices
@@ -143,6 +140,58 @@ double PathUtility(const LocalIrm& irm, const std::vector<sim::Vec2>& path, cons
   return value;
 }
 
+namespace {
+
+// The cells in view of each local cell (and their uncovered area), in stencil order, worked out
+// once per search: the beam search asks the same cells many times over.
+class ViewMemo {
+ public:
+  ViewMemo(const LocalIrm& irm, const std::vector<ViewCell>& stencil)
+      : irm_(irm), stencil_(stencil), lists_(irm.grid().size()), done_(irm.grid().size(), 0) {}
+  const std::vector<std::pair<int, float>>& At(int x, int y) {
+    const sim::GridSpec& g = irm_.grid();
+    const std::size_t at = g.Index(x, y);
+    if (done_[at]) return lists_[at];
+    done_[at] = 1;
+    for (const ViewCell& v : stencil_) {
+      const int cx = x + v.dx, cy = y + v.dy;
+      if (!g.Contains(cx, cy)) continue;
+      bool visible = true;
+      for (const auto& [bx, by] : v.between)
+        if (g.Contains(x + bx, y + by) && irm_.At(x + bx, y + by).opaque) {
+          visible = false;
+          break;
+        }
+      if (visible) lists_[at].emplace_back(static_cast<int>(g.Index(cx, cy)), irm_.At(cx, cy).uncovered_m2);
+    }
+    return lists_[at];
+  }
+  // The same sums as ViewGain and PeekViewGain.
+  double Gain(int x, int y, CellSet& collected) {
+    double sum = 0.0;
+    for (const auto& [i, area] : At(x, y))
+      if (!collected[static_cast<std::size_t>(i)]) {
+        collected.set(static_cast<std::size_t>(i));
+        sum += area;
+      }
+    return sum;
+  }
+  double Peek(int x, int y, const CellSet& collected) {
+    double sum = 0.0;
+    for (const auto& [i, area] : At(x, y))
+      if (!collected[static_cast<std::size_t>(i)]) sum += area;
+    return sum;
+  }
+
+ private:
+  const LocalIrm& irm_;
+  const std::vector<ViewCell>& stencil_;
+  std::vector<std::vector<std::pair<int, float>>> lists_;
+  std::vector<std::uint8_t> done_;
+};
+
+}  // namespace
+
 LocalPolicy SolveLocalPolicy(const LocalIrm& irm, sim::Vec2 robot, const LocalPolicyParams& p) {
   const sim::GridSpec& g = irm.grid();
   LocalPolicy out;
@@ -153,7 +202,8 @@ LocalPolicy SolveLocalPolicy(const LocalIrm& irm, sim::Vec2 robot, const LocalPo
   start.cells.push_back(static_cast<int>(g.Index(sx, sy)));
   start.visited.set(start.cells[0]);
   // What the robot sees from where it stands is not the policy's doing: count it as collected.
-  ViewGain(irm, stencil, sx, sy, start.collected);
+  ViewMemo memo(irm, stencil);
+  memo.Gain(sx, sy, start.collected);
   std::vector<Beam> beams{start};
   constexpr int kDx[8] = {1, 0, -1, 0, 1, -1, -1, 1}, kDy[8] = {0, 1, 0, -1, 1, 1, -1, -1};
   double discount = 1.0;
@@ -179,7 +229,7 @@ LocalPolicy SolveLocalPolicy(const LocalIrm& irm, sim::Vec2 robot, const LocalPo
         const auto ni = static_cast<int>(g.Index(nx, ny));
         if (b.visited[ni]) continue;
         const double len = g.resolution_m * (k >= 4 ? std::sqrt(2.0) : 1.0);
-        moves.push_back({b.value + discount * PeekViewGain(irm, stencil, nx, ny, b.collected),
+        moves.push_back({b.value + discount * memo.Peek(nx, ny, b.collected),
                          b.risk + 0.5 * (irm.At(x, y).risk + irm.At(nx, ny).risk) * len, static_cast<int>(bi), ni});
         extended = true;
       }
@@ -194,7 +244,7 @@ LocalPolicy SolveLocalPolicy(const LocalIrm& irm, sim::Vec2 robot, const LocalPo
       if (m.cell >= 0) {
         c.cells.push_back(m.cell);
         c.visited.set(static_cast<std::size_t>(m.cell));
-        ViewGain(irm, stencil, m.cell % g.nx, m.cell / g.nx, c.collected);
+        memo.Gain(m.cell % g.nx, m.cell / g.nx, c.collected);
       }
       c.value = m.value;
       c.risk = m.risk;
@@ -212,12 +262,12 @@ LocalPolicy SolveLocalPolicy(const LocalIrm& irm, sim::Vec2 robot, const LocalPo
   out.goal_index = out.path.size() - 1;
   {
     CellSet collected;
-    ViewGain(irm, stencil, sx, sy, collected);
+    memo.Gain(sx, sy, collected);
     double value = 0.0, weight = 1.0;
     for (std::size_t i = 1; i < best.cells.size(); ++i) {
       weight *= p.discount;
       const int c = best.cells[i];
-      value += weight * ViewGain(irm, stencil, c % g.nx, c / g.nx, collected);
+      value += weight * memo.Gain(c % g.nx, c / g.nx, collected);
       if (value >= p.goal_share * best.value && sim::Norm(out.path[i] - robot) >= p.min_goal_distance_m) {
         out.goal_index = i;
         break;
