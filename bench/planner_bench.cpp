@@ -3,6 +3,9 @@
 
 #include "planner/astar.h"
 #include "planner/kinodynamic.h"
+#include "planner/planner.h"
+#include "sim/scenario.h"
+#include "sim/world.h"
 
 namespace {
 
@@ -55,5 +58,120 @@ void BM_CostGrid(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_CostGrid)->Unit(benchmark::kMicrosecond);
+
+// The parts of one planning cycle, on the state an MLDM run in the maze reaches after five
+// minutes (the map, the terrain belief and the global IRM of that moment).
+namespace cycle_parts {
+
+struct Moment {
+  sim::World world{sim::LoadScenario("maze"), sim::SimParams{}};
+  planner::PlannerConfig config;
+  std::unique_ptr<planner::Planner> stack;
+  sim::EpisodeState state;
+  sim::Vec2 robot;
+  Moment() {
+    stack = std::make_unique<planner::Planner>(config, world, 1);
+    state = sim::Reset(world, 1);
+    bool scanned = true;
+    while (state.time_s(world) < 300.0) scanned = sim::Step(world, state, stack->Command(world, state, scanned)).scanned;
+    robot = state.estimated_pose.position();
+  }
+  planner::CostGrid Costs() const {
+    const double half = config.exec.window_m / 2;
+    return planner::CostGrid(stack->map(), state.terrain_belief, world.params().terrain_sensor, config.cost,
+                             robot - sim::Vec2{half, half}, robot + sim::Vec2{half, half});
+  }
+};
+
+const Moment& At() {
+  static const Moment m;
+  return m;
+}
+
+void BM_Cycle_CostGrid(benchmark::State& st) {
+  const Moment& m = At();
+  for (auto _ : st) benchmark::DoNotOptimize(m.Costs().grid().nx);
+}
+BENCHMARK(BM_Cycle_CostGrid)->Unit(benchmark::kMicrosecond);
+
+void BM_Cycle_Frontiers(benchmark::State& st) {
+  const Moment& m = At();
+  std::size_t n = 0;
+  for (auto _ : st) n += planner::ExtractFrontiers(m.stack->map(), m.config.frontier).size();
+  st.counters["frontiers"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_Cycle_Frontiers)->Unit(benchmark::kMicrosecond);
+
+void BM_Cycle_Dijkstra(benchmark::State& st) {
+  const Moment& m = At();
+  const planner::CostGrid costs = m.Costs();
+  for (auto _ : st) benchmark::DoNotOptimize(planner::Dijkstra(costs, m.robot).cost.size());
+}
+BENCHMARK(BM_Cycle_Dijkstra)->Unit(benchmark::kMicrosecond);
+
+void BM_Cycle_GlobalIrmUpdate(benchmark::State& st) {
+  const Moment& m = At();
+  const planner::CostGrid costs = m.Costs();
+  const auto distances = planner::Dijkstra(costs, m.robot);
+  const auto frontiers = planner::ExtractFrontiers(m.stack->map(), m.config.frontier);
+  for (auto _ : st) {
+    planner::GlobalIrm irm = m.stack->global_irm();
+    irm.Apply(irm.ComputeUpdates(m.stack->map(), m.state.terrain_belief, m.world.params().terrain_sensor, m.robot, frontiers,
+                                 m.config.global_irm, &costs, &distances));
+    benchmark::DoNotOptimize(irm.nodes().size());
+  }
+}
+BENCHMARK(BM_Cycle_GlobalIrmUpdate)->Unit(benchmark::kMicrosecond);
+
+void BM_Cycle_GlobalPaths(benchmark::State& st) {
+  const Moment& m = At();
+  const planner::CostGrid costs = m.Costs();
+  const auto distances = planner::Dijkstra(costs, m.robot);
+  for (auto _ : st)
+    benchmark::DoNotOptimize(m.stack->global_irm()
+                                 .ShortestPaths(m.stack->map(), m.robot, m.config.global.risk_weight, m.config.global_irm, costs,
+                                                distances)
+                                 .cost.size());
+}
+BENCHMARK(BM_Cycle_GlobalPaths)->Unit(benchmark::kMicrosecond);
+
+void BM_Cycle_LocalPolicy(benchmark::State& st) {
+  const Moment& m = At();
+  const planner::CostGrid costs = m.Costs();
+  for (auto _ : st) {
+    const planner::LocalIrm irm(m.stack->map(), costs, m.robot, m.config.local_irm);
+    benchmark::DoNotOptimize(planner::SolveLocalPolicy(irm, m.robot, m.config.local).utility);
+  }
+}
+BENCHMARK(BM_Cycle_LocalPolicy)->Unit(benchmark::kMicrosecond);
+
+void BM_Cycle_AstarAndKino(benchmark::State& st) {
+  // x_A* to the decision's goal and x_kino along it: done once per policy per cycle.
+  const Moment& m = At();
+  const planner::CostGrid costs = m.Costs();
+  const planner::Decision& d = m.stack->last_decision();
+  const sim::Vec2 goal = (d.chosen == planner::PolicyKind::kGlobal ? d.global : d.local).astar_path.back();
+  for (auto _ : st) {
+    const auto a = planner::Astar(costs, m.robot, goal);
+    if (!a) st.SkipWithError("no path");
+    const auto k = planner::PlanKinodynamic(m.config.kino, m.world.params().robot, m.state.estimated_pose, 0.5, 0.0, a->path,
+                                            &costs);
+    benchmark::DoNotOptimize(k.discrepancy_m);
+  }
+}
+BENCHMARK(BM_Cycle_AstarAndKino)->Unit(benchmark::kMicrosecond);
+
+void BM_Scan_MapIntegrate(benchmark::State& st) {
+  // Between cycles, every scan (5 Hz): the map update.
+  const Moment& m = At();
+  planner::RobotMap map = m.stack->map();
+  for (auto _ : st) {
+    map.Integrate(m.state.estimated_pose, m.state.scan, m.world.params().lidar.range_m);
+    benchmark::DoNotOptimize(map.seen_cells());
+  }
+}
+BENCHMARK(BM_Scan_MapIntegrate)->Unit(benchmark::kMicrosecond);
+
+}  // namespace cycle_parts
 
 }  // namespace
