@@ -1,6 +1,7 @@
 #include "app/evaluate.h"
 
 #include <algorithm>
+#include <cctype>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -82,6 +83,19 @@ int Evaluate(const EvaluateArgs& a) {
   config.Load(a.config, a.sets);
   std::vector<std::unique_ptr<const sim::World>> worlds;
   for (const auto& name : a.scenarios) worlds.push_back(std::make_unique<const sim::World>(sim::LoadScenario(name), config.sim));
+  // Each scenario's label in the table and file names: its name (a path's scenario is named in
+  // the file), made file-safe and unique.
+  std::vector<std::string> label;
+  for (std::size_t i = 0; i < worlds.size(); ++i) {
+    std::string l = worlds[i]->scenario().name;
+    if (const auto colon = a.scenarios[i].find(':'); colon != std::string::npos && a.scenarios[i].find('/') == std::string::npos)
+      l += "-" + a.scenarios[i].substr(colon + 1);
+    for (char& c : l)
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
+    if (l.empty()) l = "scenario";
+    while (std::find(label.begin(), label.end(), l) != label.end()) l += "_" + std::to_string(i);
+    label.push_back(l);
+  }
   for (const auto& p : a.planners)
     if (p != "mldm" && p != "hcp" && p != "nbv" && p != "hfe")
       throw sim::InputError("--planners", "", p, "expected mldm, hcp, nbv or hfe");
@@ -121,7 +135,7 @@ int Evaluate(const EvaluateArgs& a) {
       std::lock_guard<std::mutex> lock(print);
       std::fprintf(stderr, "[%d/%zu, %.0f s, about %.0f s left] %s %s seed %llu: %.0f m2\n", n, jobs.size(), elapsed,
                    elapsed / n * static_cast<double>(jobs.size() - static_cast<std::size_t>(n)),
-                   a.scenarios[j.scenario].c_str(), a.planners[j.planner].c_str(),
+                   label[j.scenario].c_str(), a.planners[j.planner].c_str(),
                    static_cast<unsigned long long>(j.seed), results[i].covered_m2);
     });
   }
@@ -135,7 +149,7 @@ int Evaluate(const EvaluateArgs& a) {
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const EpisodeResult& r = results[i];
     if (!r.done) continue;
-    doc["episodes"].push_back({{"scenario", a.scenarios[jobs[i].scenario]}, {"planner", a.planners[jobs[i].planner]},
+    doc["episodes"].push_back({{"scenario", label[jobs[i].scenario]}, {"planner", a.planners[jobs[i].planner]},
                                {"seed", jobs[i].seed}, {"covered_m2", r.covered_m2}, {"rate_m2_per_min", r.rate},
                                {"distance_m", r.distance_m}, {"collisions", r.collisions}, {"hazards", r.hazards},
                                {"switches", {{"local_to_global", r.local_to_global}, {"global_to_local", r.global_to_local}}},
@@ -144,9 +158,10 @@ int Evaluate(const EvaluateArgs& a) {
   std::string table = "| scenario | planner | episodes | rate (m2/min) | " + std::to_string(static_cast<int>(a.minutes)) +
                       "-min coverage (m2) | collisions per episode |\n|---|---|---|---|---|---|\n";
   std::vector<std::string> charts;
+  std::vector<sim::LineChart> pending;
   for (std::size_t si = 0; si < a.scenarios.size(); ++si) {
     sim::LineChart chart;
-    chart.title = a.scenarios[si] + ": covered area, mean and 95% interval over " + std::to_string(a.seeds.size()) + " seeds";
+    chart.title = label[si] + ": covered area, mean and 95% interval over " + std::to_string(a.seeds.size()) + " seeds";
     chart.x_label = "time (min)";
     chart.y_label = "covered area (m2)";
     for (std::size_t pi = 0; pi < a.planners.size(); ++pi) {
@@ -162,9 +177,9 @@ int Evaluate(const EvaluateArgs& a) {
       if (done.empty()) continue;
       auto ri = sim::MeanInterval(rates), ci = sim::MeanInterval(covers), ki = sim::MeanInterval(collisions);
       for (auto* iv : {&ri, &ci, &ki}) iv->lo = std::max(iv->lo, 0.0);  // none of these can be negative
-      table += "| " + a.scenarios[si] + " | " + a.planners[pi] + " | " + std::to_string(done.size()) + " | " + Cell(ri, 1) +
+      table += "| " + label[si] + " | " + a.planners[pi] + " | " + std::to_string(done.size()) + " | " + Cell(ri, 1) +
                " | " + Cell(ci, 0) + " | " + Cell(ki, 1) + " |\n";
-      doc["summary"].push_back({{"scenario", a.scenarios[si]}, {"planner", a.planners[pi]}, {"episodes", done.size()},
+      doc["summary"].push_back({{"scenario", label[si]}, {"planner", a.planners[pi]}, {"episodes", done.size()},
                                 {"rate_m2_per_min", {{"mean", ri.mean}, {"lo", ri.lo}, {"hi", ri.hi}}},
                                 {"covered_m2", {{"mean", ci.mean}, {"lo", ci.lo}, {"hi", ci.hi}}}});
       sim::ChartSeries series;
@@ -183,14 +198,14 @@ int Evaluate(const EvaluateArgs& a) {
       chart.series.push_back(std::move(series));
     }
     if (chart.series.empty()) continue;
-    const std::string path = (std::filesystem::path(a.out) / ("coverage-" + a.scenarios[si] + ".png")).string();
-    sim::WriteChart(chart, path);
-    charts.push_back(path);
+    charts.push_back((std::filesystem::path(a.out) / ("coverage-" + label[si] + ".png")).string());
+    pending.push_back(std::move(chart));
   }
   const std::string table_path = (std::filesystem::path(a.out) / "table.md").string();
   const std::string json_path = (std::filesystem::path(a.out) / "evaluation.json").string();
   sim::WriteFileAtomic(table_path, [&](std::ostream& os) { os << table; });
   sim::WriteFileAtomic(json_path, [&](std::ostream& os) { os << doc.dump(1) << '\n'; });
+  for (std::size_t c = 0; c < pending.size(); ++c) sim::WriteChart(pending[c], charts[c]);
   if (a.json) {
     std::cout << nlohmann::json{{"table", table_path}, {"episodes", json_path}, {"charts", charts},
                                 {"complete", !interrupted}, {"summary", doc["summary"]}}

@@ -62,6 +62,10 @@ expect_error "config unknown key" "field 'planner.mldm.j_mux'" -- explore --scen
 expect_error "config wrong type" "field 'planner.kino.steps' = \"eight\"" -- explore --scenario maze --config "$tmp/cfg-type.json" --log "$tmp/out.log"
 expect_error "config without format" "field 'format'" -- explore --scenario maze --config "$tmp/cfg-noformat.json" --log "$tmp/out.log"
 expect_error "bad region" "--region" -- render --scenario maze --region 5,5,1,1 --out "$tmp/out.png"
+expect_error "evaluate: unknown planner" "--planners" -- evaluate --planners mldm,foo --out "$tmp/ev"
+expect_error "evaluate: bad minutes" "--minutes" -- evaluate --minutes -1 --out "$tmp/ev"
+expect_error "evaluate: bad scenario" "$tmp/none.json" -- evaluate --scenarios "$tmp/none.json" --out "$tmp/ev"
+expect_error "evaluate: bad --set" "planner.mldm.j_mux" -- evaluate --set planner.mldm.j_mux=3 --out "$tmp/ev"
 
 # --help works everywhere and exits 0.
 for sub in "" explore render scenario config; do
