@@ -37,13 +37,15 @@ CostGrid::CostGrid(const RobotMap& map, const sim::TerrainBelief& terrain, const
   cost_.assign(n, kInf);
   risk_.assign(n, 0.0f);
   const sim::GridSpec& tg = terrain.grid();
+  const bool cached = sensor == terrain.params();  // the belief keeps each cell's risk under its own parameters
   for (int y = 0; y < grid_.ny; ++y)
     for (int x = 0; x < grid_.nx; ++x) {
       const std::size_t i = grid_.Index(x, y);
       const sim::Vec2 c = grid_.Center(x, y);
       const int tx = tg.CellX(c.x), ty = tg.CellY(c.y);
       double risk = p.unobserved_risk;
-      if (tg.Contains(tx, ty) && terrain.Observed(tx, ty)) risk = terrain.PerceivedRisk(tx, ty, sensor);
+      if (tg.Contains(tx, ty) && terrain.Observed(tx, ty))
+        risk = cached ? terrain.CachedRisk(tx, ty) : terrain.PerceivedRisk(tx, ty, sensor);
       risk_[i] = static_cast<float>(risk);
       if (state[i] == CellState::kOccupied) continue;
       if (state[i] == CellState::kUnknown && !p.unknown_passable) continue;

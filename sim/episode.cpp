@@ -67,7 +67,7 @@ EpisodeState Reset(const World& world, std::uint64_t seed) {
   s.robot.pose = world.scenario().start;
   s.estimated_pose = s.robot.pose;
   s.coverage = CoverageMap(world.coverage_grid());
-  s.terrain_belief = TerrainBelief(world.terrain().grid());
+  s.terrain_belief = TerrainBelief(world.terrain().grid(), world.params().terrain_sensor);
   s.min_obstacle_clearance_m = world.params().clearance_cap_m;
   s.min_lethal_clearance_m = world.params().clearance_cap_m;
   UpdateClearances(world, s);

@@ -40,6 +40,7 @@ struct TerrainSensorParams {
   double noise_range_ref_m = 2.0;
   double cvar_alpha = 0.9;  // perceived risk = CVaR_alpha of the risk under the belief
   RiskModel risk;
+  bool operator==(const TerrainSensorParams&) const = default;
 };
 
 struct OdometryParams {

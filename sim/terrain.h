@@ -17,6 +17,7 @@ struct RiskModel {
   double slope_crit_rad = 0.6;   // about 34 degrees
   double step_crit_m = 0.35;
   double roughness_crit_m = 0.2;
+  bool operator==(const RiskModel&) const = default;
 };
 
 double TrueRisk(const TerrainFeatures& f, const RiskModel& m);

@@ -47,6 +47,7 @@ void TerrainBelief::Fuse(int ix, int iy, const TerrainFeatures& m, double w) {
   b.step_m = static_cast<float>((b.step_m * b.weight + m.step_m * w) / total);
   b.roughness_m = static_cast<float>((b.roughness_m * b.weight + m.roughness_m * w) / total);
   b.weight = static_cast<float>(total);
+  b.risk = static_cast<float>(PerceivedRisk(ix, iy, params_));
 }
 
 double TerrainBelief::PerceivedRisk(int ix, int iy, const TerrainSensorParams& p) const {

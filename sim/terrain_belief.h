@@ -21,13 +21,15 @@ struct FeatureBelief {
   // Sum of measurement weights w = 1 / (1 + r / r_ref)^2; each feature's variance is
   // base_noise^2 / weight. Zero: never observed.
   float weight = 0.0f;
+  float risk = 1.0f;  // the perceived risk under the belief's own sensor parameters, kept by Fuse
   bool operator==(const FeatureBelief&) const = default;
 };
 
 class TerrainBelief {
  public:
   TerrainBelief() = default;
-  explicit TerrainBelief(const GridSpec& terrain_grid) : grid_(terrain_grid), cells_(grid_.nx, grid_.ny, {}) {}
+  explicit TerrainBelief(const GridSpec& terrain_grid, const TerrainSensorParams& params = {})
+      : grid_(terrain_grid), params_(params), cells_(grid_.nx, grid_.ny, {}) {}
 
   // Measures every terrain cell within range and in line of sight (given the noiseless scan
   // taken at `pose`) and fuses the measurements. Returns the number of cells measured.
@@ -41,11 +43,16 @@ class TerrainBelief {
   bool Observed(int ix, int iy) const { return cells_.Get(ix, iy).weight > 0.0f; }
   // CVaR_alpha of the risk under the belief; 1 for a cell never observed (unknown is unsafe).
   double PerceivedRisk(int ix, int iy, const TerrainSensorParams& p) const;
+  // The same under the parameters the belief was made with (params()), kept up to date by
+  // Fuse: a lookup, not a CVaR evaluation.
+  float CachedRisk(int ix, int iy) const { return cells_.Get(ix, iy).risk; }
+  const TerrainSensorParams& params() const { return params_; }
 
   const TiledGrid<FeatureBelief>& cells() const { return cells_; }
 
  private:
   GridSpec grid_;
+  TerrainSensorParams params_;
   TiledGrid<FeatureBelief> cells_;
 };
 
