@@ -20,7 +20,7 @@ struct CostParams {
   double soft_clearance_m = 1.2;    // closer than this: penalized
   double clearance_weight = 1.5;    // penalty at the hard limit, falling linearly to 0 at the soft one
   double risk_weight = 4.0;         // cost multiplier per unit of CVaR risk
-  double max_risk = 0.7;            // riskier cells are blocked
+  double max_risk = 0.9;            // riskier cells are blocked (near-lethal only; below it risk is a cost, and J in Algorithm 1)
   double unobserved_risk = 0.1;     // risk assumed where the terrain sensor has not looked
   bool unknown_passable = false;    // may paths cross unknown cells?
   double unknown_cost = 3.0;        // their multiplier if so

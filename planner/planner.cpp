@@ -94,6 +94,7 @@ void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
   r.Add(k + "exec.progress_timeout_s", &c.exec.progress_timeout_s, 1, 600, "a global target not approached within this is blacklisted");
   r.Add(k + "exec.progress_m", &c.exec.progress_m, 0, 50, "approach that counts as progress");
   r.Add(k + "exec.idle_timeout_s", &c.exec.idle_timeout_s, 1, 600, "the local policy covering nothing this long: the area around its goal is written off");
+  r.Add(k + "exec.target_budget_s", &c.exec.target_budget_s, 1, 3600, "a frontier targeted this long in all without being reached is given up for 3 blacklist periods");
   r.Add(k + "exec.kino_period_s", &c.exec.kino_period_s, 0, 10, "x_kino is solved again this often while tracking");
   r.Add(k + "exec.stuck_time_s", &c.exec.stuck_time_s, 1, 600, "within stuck_radius_m this long with a plan: the way ahead is marked impassable");
   r.Add(k + "exec.stuck_radius_m", &c.exec.stuck_radius_m, 0.1, 50, "see stuck_time_s");
@@ -526,6 +527,23 @@ void Planner::Watchdog(const Decision& d, sim::Vec2 r, double now) {
     idle_since_s_ = now;
   }
   if (d.chosen != PolicyKind::kGlobal) return;
+  // A frontier that keeps being chosen and keeps not being reached (the choice alternating
+  // between it and others, each resetting the progress watchdog below): after target_budget_s
+  // of being the target in all, it is given up for longer.
+  {
+    const double dt = std::min(now - watch_last_s_, config_.exec.cycle_s);
+    watch_last_s_ = now;
+    auto it = std::find_if(target_time_.begin(), target_time_.end(), [&](const auto& e) { return e.first == d.global.frontier; });
+    if (it == target_time_.end()) {
+      target_time_.emplace_back(d.global.frontier, 0.0);
+      it = target_time_.end() - 1;
+    }
+    it->second += dt;
+    if (it->second >= x.target_budget_s) {
+      blacklist_.emplace_back(d.global.goal, now + 3 * x.blacklist_s);
+      target_time_.erase(it);
+    }
+  }
   double remaining = 0.0;
   sim::Vec2 prev = r;
   for (const sim::Vec2 q : d.global.route) {

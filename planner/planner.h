@@ -71,6 +71,7 @@ struct ExecParams {
   // The stuck watchdog: within stuck_radius_m for stuck_time_s with a plan, the stretch of x_A*
   // just ahead is marked impassable (nogo_radius_m) for blacklist_s and the goal blacklisted.
   double idle_timeout_s = 15.0;  // the local policy active this long without new believed coverage: goal blacklisted
+  double target_budget_s = 60.0;  // a frontier targeted this long in all, not reached: given up for 3 x blacklist_s
   double kino_period_s = 0.4;     // x_kino is solved again this often while tracking (every other scan)
   double stuck_time_s = 20.0;
   double stuck_radius_m = 2.0;
@@ -204,6 +205,8 @@ class Planner final : public Controller {
   int fallback_frontier_ = -1;              // its frontier,
   double fallback_utility_ = 0.0;           // its U,
   double fallback_until_s_ = 0.0;           // kept until then at most
+  std::vector<std::pair<int, double>> target_time_;  // seconds each frontier has been the global target
+  double watch_last_s_ = 0.0;
   int watched_frontier_ = -1;      // the progress watchdog's target,
   double watched_best_m_ = 0.0;    // the shortest route to it so far,
   double watched_since_s_ = 0.0;   // and when that was
