@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <bitset>
 #include <cmath>
-#include <type_traits>
 
 namespace mldm::planner {
 
@@ -78,70 +77,6 @@ std::vector<ViewCell> ViewStencil(double radius_m, double cell_m) {
   return out;
 }
 
-// Uncovered area in view of cell (x, y) not yet in `collected`; marks it there.
-// With mark false the same sum, leaving `collected` as it is (scoring a move before taking it).
-template <bool kMark = true>
-double ViewGainT(const LocalIrm& irm, const std::vector<ViewCell>& stencil, int x, int y,
-                 std::conditional_t<kMark, CellSet&, const CellSet&> collected) {
-  const sim::GridSpec& g = irm.grid();
-  double sum = 0.0;
-  for (const ViewCell& v : stencil) {
-    const int cx = x + v.dx, cy = y + v.dy;
-    if (!g.Contains(cx, cy)) continue;
-    const auto i = static_cast<int>(g.Index(cx, cy));
-    if (collected[i]) continue;
-    bool visible = true;
-    for (const auto& [bx, by] : v.between) {
-      const int ix = x + bx, iy = y + by;
-      if (g.Contains(ix, iy) && irm.At(ix, iy).opaque) {
-        visible = false;
-        break;
-      }
-    }
-    if (!visible) continue;
-    if constexpr (kMark) collected.set(i);
-    sum += irm.At(cx, cy).uncovered_m2;
-  }
-  return sum;
-}
-
-double ViewGain(const LocalIrm& irm, const std::vector<ViewCell>& stencil, int x, int y, CellSet& collected) {
-  return ViewGainT<true>(irm, stencil, x, y, collected);
-}
-
-struct Beam {
-  std::vector<int> cells;  // path, as local-grid indices
-  CellSet collected;       // cells whose uncovered area this path has already counted
-  CellSet visited;
-  double value = 0.0;      // discounted reward so far
-  double risk = 0.0;
-};
-
-}  // namespace
-
-double PathUtility(const LocalIrm& irm, const std::vector<sim::Vec2>& path, const LocalPolicyParams& p) {
-  const sim::GridSpec& g = irm.grid();
-  if (static_cast<int>(g.size()) > kMaxCells || path.empty()) return 0.0;
-  const auto stencil = ViewStencil(p.view_radius_m, g.resolution_m);
-  CellSet collected;
-  double value = 0.0, discount = 1.0;
-  int last = -1, steps = 0;
-  for (std::size_t i = 0; i < path.size() && steps <= p.horizon; ++i) {
-    const int x = g.CellX(path[i].x), y = g.CellY(path[i].y);
-    if (!g.Contains(x, y)) break;
-    const int cell = static_cast<int>(g.Index(x, y));
-    if (cell == last) continue;
-    last = cell;
-    const double gain = ViewGain(irm, stencil, x, y, collected);
-    if (steps > 0) value += discount * gain;  // the first node is where the robot stands
-    discount *= p.discount;
-    ++steps;
-  }
-  return value;
-}
-
-namespace {
-
 // The cells in view of each local cell (and their uncovered area), in stencil order, worked out
 // once per search: the beam search asks the same cells many times over.
 class ViewMemo {
@@ -166,7 +101,8 @@ class ViewMemo {
     }
     return lists_[at];
   }
-  // The same sums as ViewGain and PeekViewGain.
+  // The uncovered area in view of (x, y) not yet in `collected`, which it marks; Peek leaves
+  // `collected` as it is (scoring a move before taking it).
   double Gain(int x, int y, CellSet& collected) {
     double sum = 0.0;
     for (const auto& [i, area] : At(x, y))
@@ -190,7 +126,38 @@ class ViewMemo {
   std::vector<std::uint8_t> done_;
 };
 
+struct Beam {
+  std::vector<int> cells;  // path, as local-grid indices
+  CellSet collected;       // cells whose uncovered area this path has already counted
+  CellSet visited;
+  double value = 0.0;      // discounted reward so far
+  double risk = 0.0;
+};
+
 }  // namespace
+
+double PathUtility(const LocalIrm& irm, const std::vector<sim::Vec2>& path, const LocalPolicyParams& p) {
+  const sim::GridSpec& g = irm.grid();
+  if (static_cast<int>(g.size()) > kMaxCells || path.empty()) return 0.0;
+  const auto stencil = ViewStencil(p.view_radius_m, g.resolution_m);
+  ViewMemo memo(irm, stencil);
+  CellSet collected;
+  double value = 0.0, discount = 1.0;
+  int last = -1, steps = 0;
+  for (std::size_t i = 0; i < path.size() && steps <= p.horizon; ++i) {
+    const int x = g.CellX(path[i].x), y = g.CellY(path[i].y);
+    if (!g.Contains(x, y)) break;
+    const int cell = static_cast<int>(g.Index(x, y));
+    if (cell == last) continue;
+    last = cell;
+    const double gain = memo.Gain(x, y, collected);
+    if (steps > 0) value += discount * gain;  // the first node is where the robot stands
+    discount *= p.discount;
+    ++steps;
+  }
+  return value;
+}
+
 
 LocalPolicy SolveLocalPolicy(const LocalIrm& irm, sim::Vec2 robot, const LocalPolicyParams& p) {
   const sim::GridSpec& g = irm.grid();

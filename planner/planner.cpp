@@ -218,7 +218,6 @@ PolicyEval Planner::EvaluateGlobal(const sim::EpisodeState& state, const CostGri
   }
   std::stable_sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
   PolicyEval e;
-  const sim::GridSpec& g = costs.grid();
   for (std::size_t c = 0; c < candidates.size() && c < 3; ++c) {
     const int f = candidates[c].id;
     std::vector<double> risk_to_go;
@@ -231,13 +230,7 @@ PolicyEval Planner::EvaluateGlobal(const sim::EpisodeState& state, const CostGri
     // a grid edge on the way) that the grid reaches inside the window, exactly or within the
     // goal tolerance (a frontier may sit too near a wall for the footprint), and that is not
     // already reached; the graph's risk beyond it is added to J.
-    for (std::size_t i = route.size() - 1; i >= 1 && !trial.found; --i) {
-      const auto q = ReachableNear(g, distances, route[i], config_.global_irm.reach_tolerance_m);
-      if (!q || sim::Norm(*q - r) < config_.exec.goal_reach_m) continue;
-      trial.found = PlanTo(state, costs, {*q}, trial, risk_to_go[i]);
-      if (static_cast<int>(route.size() - i) >= 8) break;  // a few attempts at most
-    }
-    if (trial.found) {
+    if (PlanAlongRoute(state, costs, distances, route, 1, &risk_to_go, 8, trial) >= 0) {
       trial.route.assign(route.begin() + 1, route.end());
       return trial;
     }
@@ -245,6 +238,20 @@ PolicyEval Planner::EvaluateGlobal(const sim::EpisodeState& state, const CostGri
     if (c == 0) e = trial;  // report the best candidate even if it failed
   }
   return e;
+}
+
+int Planner::PlanAlongRoute(const sim::EpisodeState& state, const CostGrid& costs, const GridDistances& distances,
+                            const std::vector<sim::Vec2>& route, std::size_t first, const std::vector<double>* risk_to_go,
+                            std::size_t max_depth, PolicyEval& eval) {
+  const sim::Vec2 r = state.estimated_pose.position();
+  for (std::size_t i = route.size(); i-- > first;) {
+    const auto q = ReachableNear(costs.grid(), distances, route[i], config_.global_irm.reach_tolerance_m);
+    if (!q || sim::Norm(*q - r) < config_.exec.goal_reach_m) continue;
+    eval.found = PlanTo(state, costs, {*q}, eval, risk_to_go ? (*risk_to_go)[i] : 0.0);
+    if (eval.found) return static_cast<int>(i);
+    if (route.size() - i >= max_depth) break;  // no attempts deeper than this from the far end
+  }
+  return -1;
 }
 
 PolicyEval Planner::FallbackGlobal(const sim::EpisodeState& state, const CostGrid& window, const GridDistances& near) {
@@ -255,16 +262,14 @@ PolicyEval Planner::FallbackGlobal(const sim::EpisodeState& state, const CostGri
   const auto& nodes = irm_.nodes();
   if (!fallback_route_.empty() && now_s_ < fallback_until_s_ && fallback_frontier_ < static_cast<int>(nodes.size()) &&
       nodes[fallback_frontier_].alive && !Blacklisted(nodes[fallback_frontier_].p, now_s_)) {
-    for (std::size_t i = fallback_route_.size(); i-- > 0 && !e.found;) {
-      const auto q = ReachableNear(window.grid(), near, fallback_route_[i], config_.global_irm.reach_tolerance_m);
-      if (!q || sim::Norm(*q - r) < config_.exec.goal_reach_m) continue;
-      e.frontier = fallback_frontier_;
-      e.goal = nodes[fallback_frontier_].p;
-      e.utility = fallback_utility_;
-      e.found = PlanTo(state, window, {*q}, e, 0.0);
-      if (e.found) e.route.assign(fallback_route_.begin() + static_cast<std::ptrdiff_t>(i), fallback_route_.end());
+    e.frontier = fallback_frontier_;
+    e.goal = nodes[fallback_frontier_].p;
+    e.utility = fallback_utility_;
+    const int i = PlanAlongRoute(state, window, near, fallback_route_, 0, nullptr, fallback_route_.size(), e);
+    if (i >= 0) {
+      e.route.assign(fallback_route_.begin() + i, fallback_route_.end());
+      return e;
     }
-    if (e.found) return e;
     e = PolicyEval{};
   }
   fallback_route_.clear();

@@ -148,6 +148,13 @@ class Planner final : public Controller {
   PolicyEval EvaluateLocal(const sim::EpisodeState& state, const CostGrid& costs);
   PolicyEval EvaluateGlobal(const sim::EpisodeState& state, const CostGrid& costs, const GridDistances& distances,
                             const GlobalIrm::Paths& paths, int forced_frontier);
+  // x_A* (into eval) to the farthest point of route[first..] that the grid reaches inside the
+  // window, exactly or within the reach tolerance, and that is not already reached; a failed
+  // attempt max_depth or more points from the far end stops the search. Returns the index used,
+  // or -1.
+  int PlanAlongRoute(const sim::EpisodeState& state, const CostGrid& costs, const GridDistances& distances,
+                     const std::vector<sim::Vec2>& route, std::size_t first, const std::vector<double>* risk_to_go,
+                     std::size_t max_depth, PolicyEval& eval);
   // The global policy over a cost grid of the whole map, when the graph offers nothing.
   PolicyEval FallbackGlobal(const sim::EpisodeState& state, const CostGrid& window, const GridDistances& near);
   bool PlanTo(const sim::EpisodeState& state, const CostGrid& costs, const std::vector<sim::Vec2>& route, PolicyEval& eval,
