@@ -204,6 +204,16 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
     }
     cairo_set_dash(cr, nullptr, 0, 0);
 
+    // A frontier: a yellow square with a dark rim.
+    auto frontier_mark = [&](Vec2 q) {
+      const double r = 5.0 * px;
+      cairo_rectangle(cr, q.x - r, q.y - r, 2 * r, 2 * r);
+      SetColor(cr, kFrontier);
+      cairo_fill_preserve(cr);
+      cairo_set_source_rgb(cr, 0.3, 0.25, 0);
+      cairo_set_line_width(cr, 1.0 * px);
+      cairo_stroke(cr);
+    };
     // The decision at the chosen moment, if any.
     const nlohmann::json* at = nullptr;
     if (log && options.at_s >= 0.0)
@@ -224,14 +234,9 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
         if (pts.empty() || (options.at_s >= 0.0 && style != "frontier") || (style == "frontier" && frontiers_at)) continue;
         if (style == "breadcrumb" || style == "frontier") {
           for (const Vec2 q : pts) {
-            const double r = (style == "frontier" ? 5.0 : 3.0) * px;
+            const double r = 3.0 * px;
             if (style == "frontier") {
-              cairo_rectangle(cr, q.x - r, q.y - r, 2 * r, 2 * r);
-              SetColor(cr, kFrontier);
-              cairo_fill_preserve(cr);
-              cairo_set_source_rgb(cr, 0.3, 0.25, 0);
-              cairo_set_line_width(cr, 1.0 * px);
-              cairo_stroke(cr);
+              frontier_mark(q);
             } else {
               cairo_new_sub_path(cr);
               cairo_arc(cr, q.x, q.y, r, 0, 2 * std::numbers::pi);
@@ -256,13 +261,7 @@ void Render(const World& world, const EpisodeLog* log, const std::string& out_pa
     if (frontiers_at) {
       for (const auto& q : (*at)["frontiers"]) {
         if (!q.is_array() || q.size() < 2 || !q[0].is_number() || !q[1].is_number()) continue;
-        const double r = 5.0 * px, x = q[0].get<double>(), y = q[1].get<double>();
-        cairo_rectangle(cr, x - r, y - r, 2 * r, 2 * r);
-        SetColor(cr, kFrontier);
-        cairo_fill_preserve(cr);
-        cairo_set_source_rgb(cr, 0.3, 0.25, 0);
-        cairo_set_line_width(cr, 1.0 * px);
-        cairo_stroke(cr);
+        frontier_mark({q[0].get<double>(), q[1].get<double>()});
       }
     }
     {
