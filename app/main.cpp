@@ -206,7 +206,7 @@ int main(int argc, char** argv) {
   evaluate->add_option("--seeds", ev.seeds, "Episode seeds (comma-separated)")->delimiter(',')->capture_default_str();
   evaluate->add_option("--minutes", ev.minutes, "Simulated minutes per episode")->capture_default_str();
   evaluate->add_option("--sample", ev.sample_s, "Seconds between points of the coverage curves")->capture_default_str();
-  evaluate->add_option("--threads", ev.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  evaluate->add_option("--threads", ev.threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 4096))->capture_default_str();
   evaluate->add_option("--config", ev.config, "Configuration file (mldm-ast/config@1)");
   evaluate->add_option("--set", ev.sets, "Override one parameter: key=value (repeatable)");
   evaluate->add_option("--out,-o", ev.out, "Output directory: table.md, evaluation.json, coverage-SCENARIO.png")->required();
