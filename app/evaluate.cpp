@@ -14,7 +14,7 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
-#include "app/configuration.h"
+#include "search/configuration.h"
 #include "planner/planner.h"
 #include "sim/chart.h"
 #include "sim/episode.h"

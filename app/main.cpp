@@ -18,7 +18,7 @@
 #include "sim/input.h"
 #include "sim/render.h"
 #include "sim/world.h"
-#include "app/configuration.h"
+#include "search/configuration.h"
 #include "app/evaluate.h"
 
 namespace {

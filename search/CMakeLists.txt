@@ -1,8 +1,12 @@
-# Campaigns, case store and estimators (issues 5 and 6); an interface target until then,
-# installed already so that users can link it.
-add_library(mldm_search INTERFACE)
+# Campaigns on top of ast/: the robot under stress (the bridge between planner/ and ast/), case
+# files, and (issues 5 and 6) searches and estimators.
+add_library(mldm_search
+  robot_system.cpp
+  system.cpp
+)
 add_library(mldm::search ALIAS mldm_search)
-target_link_libraries(mldm_search INTERFACE mldm::ast mldm::planner TBB::tbb)
-set_target_properties(mldm_search PROPERTIES EXPORT_NAME search)
+target_link_libraries(mldm_search PUBLIC mldm::ast mldm::planner TBB::tbb)
+set_target_properties(mldm_search PROPERTIES EXPORT_NAME search POSITION_INDEPENDENT_CODE ON)
 
-install(TARGETS mldm_search EXPORT mldm_astTargets)
+install(TARGETS mldm_search EXPORT mldm_astTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/search FILES_MATCHING PATTERN "*.h")

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "planner/planner.h"
+#include "search/robot_system.h"
 #include "sim/config.h"
 #include "sim/input.h"
 #include "sim/params.h"
@@ -14,14 +15,18 @@ namespace mldm {
 
 inline constexpr const char* kConfigFormat = "mldm-ast/config@1";
 
-// The whole configuration: simulator and planner parameters, from defaults, a file, then --set.
+// The whole configuration: simulator, planner, disturbance-model and stress parameters, from
+// defaults, a file, then --set.
 struct Configuration {
-  sim::SimParams sim;
-  planner::PlannerConfig planner;
+  search::RobotSystemConfig robot;
+  sim::SimParams& sim = robot.sim;
+  planner::PlannerConfig& planner = robot.planner;
   sim::ConfigRegistry registry;
   Configuration() {
     sim::RegisterSimParams(registry, sim);
     planner::RegisterPlannerConfig(registry, planner);
+    search::RegisterDisturbanceParams(registry, robot.disturbance);
+    search::RegisterStressParams(registry, robot.stress);
   }
   Configuration(const Configuration&) = delete;
   void Load(const std::string& file, const std::vector<std::string>& sets) {

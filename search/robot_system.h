@@ -1,0 +1,108 @@
+// The robot under stress: a scenario, a planner configuration and a disturbance model turned
+// into an ast::Simulation. One AST step is stress.step_s of simulated time (20 physics ticks by
+// default); its 64-bit action seeds the step's disturbance, drawn from the nominal model below
+// with exact log-densities. Failures are the simulator's collision and hazard, and stuck (no
+// new coverage for a window while frontiers remain, or policy switches beyond a count).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "planner/planner.h"
+#include "search/system.h"
+#include "sim/config.h"
+#include "sim/episode.h"
+#include "sim/episode_log.h"
+#include "sim/scenario.h"
+#include "sim/world.h"
+
+namespace mldm::search {
+
+// The nominal disturbance model (docs/STRESS.md). Every dimension is a standard normal z; the
+// rare events (a hidden hazard, a pose jump, a dropped, delayed or spurious graph update) happen
+// when their z exceeds the normal quantile of 1 - p, so their likelihood is that of z.
+struct DisturbanceParams {
+  // Terrain risk.
+  double terrain_bias_sigma = 0.5;  // per-step bias of every risk-feature measurement, in units of its noise
+  double hidden_hazard_p = 0.005;   // per step: the lethal terrain near the robot becomes under-reported
+  double hidden_radius_m = 6.0;     // ... within this distance of the robot, for the rest of the episode
+  double hidden_underreport = 0.9;  // ... its measured features scaled by 1 - this
+  // Localization.
+  double odometry_speed_sigma = 0.05;  // per-step multiplicative error of the measured speed
+  double odometry_turn_sigma = 0.02;   // per-step bias of the measured turn rate, rad/s
+  double pose_jump_p = 0.005;          // per step: the pose estimate jumps
+  double pose_jump_sigma_m = 1.0;      // ... by N(0, sigma^2) in x and y
+  double pose_jump_sigma_rad = 0.2;    // ... and in heading
+  // Graph updates (the global IRM's, planner/global_irm.h).
+  double graph_drop_p = 0.02;       // per step: one added node or edge of the next cycle is dropped for good
+  double graph_delay_p = 0.02;      // per step: the graph's updates are held back
+  double graph_delay_s = 5.0;       // ... for this long
+  double graph_spurious_p = 0.01;   // per step: a spurious frontier appears
+  double spurious_range_m = 8.0;    // ... at 4 m + |N(0, this^2)| from the robot, in a uniform direction
+  double spurious_gain_m2 = 60.0;   // ... promising this much gain
+  double spurious_life_s = 30.0;    // ... and stays this long unless reached
+};
+
+struct StressParams {
+  double step_s = 1.0;      // simulated time per AST step
+  double horizon_s = 180.0; // an episode ends after this long without a failure
+  double stuck_window_s = 60.0;      // stuck: no new coverage this long while frontiers remain
+  int oscillation_switches = 12;     // stuck: more policy switches than this ...
+  double oscillation_window_s = 60.0;  // ... within this long
+  double clearance_scale_m = 1.0;    // distances: a clearance of this much counts 1 (see Distance)
+};
+
+void RegisterDisturbanceParams(sim::ConfigRegistry& registry, DisturbanceParams& params, const std::string& prefix = "disturbance.");
+void RegisterStressParams(sim::ConfigRegistry& registry, StressParams& params, const std::string& prefix = "stress.");
+
+struct RobotSystemConfig {
+  sim::SimParams sim;
+  planner::PlannerConfig planner;
+  DisturbanceParams disturbance;
+  StressParams stress;
+};
+
+class RobotSystem final : public System {
+ public:
+  RobotSystem(sim::ScenarioSpec scenario, const RobotSystemConfig& config);
+  ~RobotSystem() override;
+
+  std::string Kind() const override { return "robot"; }
+  std::vector<ast::Disturbance> Disturbances() const override;
+  std::vector<std::string> EventKinds() const override;  // collision, hazard, stuck, oscillation
+  void Reset(std::uint64_t seed) override;
+  ast::StepResult Step(std::uint64_t action_seed) override { return Advance(action_seed, nullptr); }
+  bool AcceptsProposal() const override { return true; }
+  ast::StepResult StepUnder(std::uint64_t action_seed, const ast::Proposal& proposal) override {
+    return Advance(action_seed, &proposal);
+  }
+  std::span<const double> LastDisturbance() const override { return values_; }
+  double Distance() const override;
+  std::shared_ptr<const ast::SimState> Save() const override;
+  void Restore(const ast::SimState& state) override;
+  std::uint64_t TrajectoryFingerprint() const override;
+  EventInfo Event() const override;
+
+  const sim::World& world() const { return *world_; }
+  const sim::EpisodeState& episode() const;
+  const planner::Planner& planner() const;
+  // From the next Reset on, records an episode log (trajectory, decisions, overlays) for render.
+  void StartRecording();
+  // The log of the episode so far (StartRecording must have been called before its Reset).
+  sim::EpisodeLog Log() const;
+
+ private:
+  struct State;
+  ast::StepResult Advance(std::uint64_t action_seed, const ast::Proposal* proposal);
+  std::shared_ptr<const sim::World> world_;
+  RobotSystemConfig config_;
+  std::unique_ptr<State> state_;
+  std::vector<double> values_;
+  bool record_ = false;
+};
+
+}  // namespace mldm::search
