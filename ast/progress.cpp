@@ -6,6 +6,7 @@ Progress::Progress(const SolverConfig& config, const Simulation& sim)
     : config_(config), event_kinds_(sim.EventKinds()), start_(std::chrono::steady_clock::now()), top_(config.top_k) {}
 
 bool Progress::BudgetLeft() const {
+  if (config_.monitor && !config_.monitor(stats_)) return false;
   const Budget& b = config_.budget;
   if (b.iterations > 0 && stats_.iterations >= b.iterations) return false;
   if (b.sim_steps > 0 && stats_.sim_steps >= b.sim_steps) return false;

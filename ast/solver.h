@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -51,6 +52,8 @@ struct CemParams {
   bool per_step = false;        // one proposal per step rather than one for every step
 };
 
+struct Stats;
+
 struct SolverConfig {
   std::uint64_t seed = 1;        // the solver's own random stream (actions, rollouts)
   std::uint64_t reset_seed = 1;  // passed to Simulation::Reset
@@ -60,6 +63,11 @@ struct SolverConfig {
   RewardParams reward;
   MctsParams mcts;
   CemParams cem;
+  // Optional, not a parameter: called between iterations (before each, and once the budget is
+  // spent) with the statistics so far; returning false ends the search there, as a spent
+  // budget would. For progress reports and for stopping on Ctrl-C; it must not touch the
+  // simulation. A search it stops early is not repeatable (where it stops depends on timing).
+  std::function<bool(const Stats&)> monitor;
 
   // Throws sim::InputError (file "ast") naming the first invalid field: what the registry's
   // ranges cannot say, and every range too for configurations built in code.
