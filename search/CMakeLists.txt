@@ -1,9 +1,14 @@
 # Campaigns on top of ast/: the robot under stress (the bridge between planner/ and ast/), case
 # files, and (issues 5 and 6) searches and estimators.
 add_library(mldm_search
+  case.cpp
+  robot_case.cpp
   robot_system.cpp
   system.cpp
+  walk1d_system.cpp
 )
+# TEMPORARY: RobotSystem is declared but not implemented yet; robot cases say so.
+set_source_files_properties(robot_case.cpp PROPERTIES COMPILE_DEFINITIONS MLDM_ROBOT_SYSTEM_PENDING)
 add_library(mldm::search ALIAS mldm_search)
 target_link_libraries(mldm_search PUBLIC mldm::ast mldm::planner TBB::tbb)
 set_target_properties(mldm_search PROPERTIES EXPORT_NAME search POSITION_INDEPENDENT_CODE ON)

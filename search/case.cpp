@@ -1,0 +1,304 @@
+#include "search/case.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "ast/solver.h"
+#include "search/walk1d_system.h"
+#include "sim/config.h"
+#include "sim/input.h"
+
+namespace mldm::search {
+
+namespace {
+
+const std::vector<std::string>& RobotPlanners() {
+  static const std::vector<std::string> names = {"mldm", "hcp", "nbv", "hfe"};
+  return names;
+}
+
+std::string Number(double v) {
+  char text[40];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
+}
+
+ast::Walk1dParams Walk1dFromJson(const nlohmann::json& configuration, const std::string& origin) {
+  ast::Walk1dParams params;
+  sim::ConfigRegistry registry;
+  ast::RegisterWalk1dParams(registry, params);
+  registry.Load(configuration, origin);
+  if (!(std::fabs(params.start) < params.threshold))  // Walk1dParams::Validate, naming the file
+    throw sim::InputError(origin, "start", Number(params.start),
+                          "must be nearer to 0 than the threshold " + Number(params.threshold));
+  return params;
+}
+
+nlohmann::json ProposalJson(const ast::Proposal& p) { return {{"mean", p.mean}, {"stddev", p.stddev}}; }
+
+std::vector<double> NumberList(const sim::JsonNode& node, bool positive) {
+  std::vector<double> out;
+  const std::size_t n = node.Size();
+  for (std::size_t i = 0; i < n; ++i) out.push_back(positive ? node.Index(i).Positive() : node.Index(i).Number());
+  return out;
+}
+
+}  // namespace
+
+std::string SeedText(std::uint64_t seed) { return std::to_string(seed); }
+
+std::uint64_t ParseSeedText(const std::string& text, const std::string& file, const std::string& field) {
+  const std::string shown = "\"" + text + "\"";
+  auto fail = [&](const std::string& problem) { throw sim::InputError(file, field, shown, problem); };
+  std::uint64_t value = 0;
+  if (text.size() > 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X')) {
+    if (text.size() > 18) fail("a hex seed has at most 16 digits");
+    for (std::size_t i = 2; i < text.size(); ++i) {
+      const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(text[i])));
+      int digit;
+      if (c >= '0' && c <= '9') digit = c - '0';
+      else if (c >= 'a' && c <= 'f') digit = c - 'a' + 10;
+      else fail("expected a seed: decimal digits, or 0x and hex digits");
+      value = value * 16 + static_cast<std::uint64_t>(digit);
+    }
+    return value;
+  }
+  if (text.empty() || text.size() > 20) fail("expected a seed: decimal digits (0 to 18446744073709551615), or 0x and hex digits");
+  for (char c : text) {
+    if (c < '0' || c > '9') fail("expected a seed: decimal digits, or 0x and hex digits");
+    const auto digit = static_cast<std::uint64_t>(c - '0');
+    if (value > (UINT64_MAX - digit) / 10) fail("a seed must be at most 18446744073709551615");
+    value = value * 10 + digit;
+  }
+  return value;
+}
+
+nlohmann::json Walk1dConfigurationJson(const ast::Walk1dParams& params) {
+  ast::Walk1dParams copy = params;
+  sim::ConfigRegistry registry;
+  ast::RegisterWalk1dParams(registry, copy);
+  return registry.ToJson();
+}
+
+std::unique_ptr<System> MakeSystem(const SystemSpec& spec, const std::string& origin) {
+  if (spec.kind == "walk1d") return std::make_unique<Walk1dSystem>(Walk1dFromJson(spec.configuration, origin));
+  if (spec.kind == "robot") return MakeRobotSystem(spec, origin);
+  throw sim::InputError(origin, "system", "\"" + spec.kind + "\"", "expected \"robot\" or \"walk1d\"");
+}
+
+nlohmann::json CaseToJson(const Case& c) {
+  std::vector<std::string> actions;
+  actions.reserve(c.trace.actions.size());
+  for (std::uint64_t a : c.trace.actions) actions.push_back(SeedText(a));
+  nlohmann::json doc = {
+      {"format", kCaseFormat},
+      {"system", c.system.kind},
+      {"configuration", c.system.configuration},
+      {"found_by",
+       {{"solver", c.solver}, {"seed", SeedText(c.solver_seed)}, {"rank", c.rank}, {"parameters", c.solver_parameters}}},
+      {"reset_seed", SeedText(c.trace.reset_seed)},
+      {"actions", actions},
+      {"outcome",
+       {{"event", c.trace.event_kind},
+        {"step", c.trace.EventStep()},
+        {"time_s", c.event.time_s},
+        {"x", c.event.x},
+        {"y", c.event.y},
+        {"log_likelihoods", c.trace.log_likelihoods},
+        {"log_likelihood", c.trace.log_likelihood},
+        {"distance", c.trace.distance}}},
+      {"fingerprint", FingerprintHex(c.fingerprint)}};
+  if (c.system.kind == "robot") {
+    doc["scenario"] = c.system.scenario;
+    doc["planner"] = c.system.planner;
+  }
+  if (!c.trace.proposals.empty()) {
+    nlohmann::json& proposals = doc["proposals"] = nlohmann::json::array();
+    for (const auto& p : c.trace.proposals) proposals.push_back(ProposalJson(p));
+  }
+  return doc;
+}
+
+void WriteCase(const std::string& path, const Case& c) {
+  const nlohmann::json doc = CaseToJson(c);
+  sim::WriteFileAtomic(path, [&](std::ostream& os) { os << doc.dump(1) << '\n'; });
+}
+
+Case ParseCase(const nlohmann::json& doc, const std::string& file) {
+  const sim::JsonNode root(doc, file);
+  root.RequireObject();
+  root.AllowOnly({"format", "system", "scenario", "planner", "configuration", "found_by", "reset_seed", "actions",
+                  "proposals", "outcome", "fingerprint"});
+  if (root.At("format").String() != kCaseFormat)
+    root.At("format").Fail(std::string("expected \"") + kCaseFormat + "\"");
+  Case c;
+  const sim::JsonNode system = root.At("system");
+  c.system.kind = system.String();
+  if (c.system.kind != "robot" && c.system.kind != "walk1d") system.Fail("expected \"robot\" or \"walk1d\"");
+
+  const sim::JsonNode configuration = root.At("configuration");
+  configuration.RequireObject();
+  c.system.configuration = configuration.json();
+  if (c.system.kind == "robot") {
+    const sim::JsonNode scenario = root.At("scenario");
+    scenario.RequireObject();
+    c.system.scenario = scenario.json();
+    const sim::JsonNode planner = root.At("planner");
+    c.system.planner = planner.String();
+    const auto& planners = RobotPlanners();
+    if (std::find(planners.begin(), planners.end(), c.system.planner) == planners.end())
+      planner.Fail("expected mldm, hcp, nbv or hfe");
+    // The scenario and the configuration are checked by building what they describe.
+    ValidateRobotSpec(c.system, file);
+  } else {
+    for (const char* robot_only : {"scenario", "planner"})
+      if (root.Has(robot_only)) root.At(robot_only).Fail("only a robot case has this field");
+    Walk1dFromJson(c.system.configuration, file + ": configuration");
+  }
+
+  const sim::JsonNode found = root.At("found_by");
+  found.AllowOnly({"solver", "seed", "rank", "parameters"});
+  c.solver = found.At("solver").String();
+  const auto& solvers = ast::SolverNames();
+  if (std::find(solvers.begin(), solvers.end(), c.solver) == solvers.end())
+    found.At("solver").Fail("expected mcts, random or cem");
+  c.solver_seed = ParseSeedText(found.At("seed").String(), file, "found_by.seed");
+  c.rank = static_cast<int>(found.At("rank").Integer(1, 1000000));
+  const sim::JsonNode parameters = found.At("parameters");
+  parameters.RequireObject();
+  c.solver_parameters = parameters.json();
+  {
+    ast::SolverConfig solver;
+    sim::ConfigRegistry registry;
+    ast::RegisterSolverConfig(registry, solver, "");
+    registry.Load(c.solver_parameters, file + ": found_by.parameters");
+  }
+
+  c.trace.reset_seed = ParseSeedText(root.At("reset_seed").String(), file, "reset_seed");
+  const sim::JsonNode actions = root.At("actions");
+  const std::size_t steps = actions.Size();
+  if (steps == 0) actions.Fail("a case has at least one action");
+  for (std::size_t i = 0; i < steps; ++i) {
+    const sim::JsonNode a = actions.Index(i);
+    if (!a.IsString()) a.Fail("expected a seed as a string (JSON numbers lose precision above 2^53)");
+    c.trace.actions.push_back(ParseSeedText(a.String(), file, a.path()));
+  }
+  if (root.Has("proposals")) {
+    const sim::JsonNode proposals = root.At("proposals");
+    if (proposals.Size() != steps)
+      proposals.Fail("expected one proposal per action (" + std::to_string(steps) + ")");
+    for (std::size_t i = 0; i < steps; ++i) {
+      const sim::JsonNode p = proposals.Index(i);
+      p.AllowOnly({"mean", "stddev"});
+      ast::Proposal proposal;
+      proposal.mean = NumberList(p.At("mean"), false);
+      proposal.stddev = NumberList(p.At("stddev"), true);
+      if (proposal.mean.empty()) p.At("mean").Fail("expected one value per disturbance dimension");
+      if (proposal.stddev.size() != proposal.mean.size()) p.At("stddev").Fail("expected as many values as mean");
+      if (i > 0 && proposal.mean.size() != c.trace.proposals.front().mean.size())
+        p.At("mean").Fail("every proposal has one value per disturbance dimension");
+      c.trace.proposals.push_back(std::move(proposal));
+    }
+  }
+
+  const sim::JsonNode outcome = root.At("outcome");
+  outcome.AllowOnly({"event", "step", "time_s", "x", "y", "log_likelihoods", "log_likelihood", "distance"});
+  c.trace.event = true;
+  c.trace.event_kind = outcome.At("event").String();
+  if (c.trace.event_kind.empty()) outcome.At("event").Fail("expected the failure's kind");
+  if (static_cast<std::size_t>(outcome.At("step").Integer(1, INT64_MAX)) != steps)
+    outcome.At("step").Fail("the failure ends the episode: expected the number of actions, " + std::to_string(steps));
+  c.event.happened = true;
+  c.event.kind = c.trace.event_kind;
+  c.event.time_s = outcome.At("time_s").Number();
+  c.event.x = outcome.At("x").Number();
+  c.event.y = outcome.At("y").Number();
+  const sim::JsonNode lls = outcome.At("log_likelihoods");
+  c.trace.log_likelihoods = NumberList(lls, false);
+  if (c.trace.log_likelihoods.size() != steps) lls.Fail("expected one per action (" + std::to_string(steps) + ")");
+  const sim::JsonNode total = outcome.At("log_likelihood");
+  c.trace.log_likelihood = total.Number();
+  if (c.trace.log_likelihood != ast::TotalLogLikelihood(c.trace.log_likelihoods))
+    total.Fail("is not the sum of outcome.log_likelihoods, " + Number(ast::TotalLogLikelihood(c.trace.log_likelihoods)));
+  c.trace.distance = outcome.At("distance").NonNegative();
+
+  const sim::JsonNode fingerprint = root.At("fingerprint");
+  const std::string fp = fingerprint.String();
+  if (fp.size() != 16 || !std::all_of(fp.begin(), fp.end(), [](char ch) { return std::isxdigit(static_cast<unsigned char>(ch)); }))
+    fingerprint.Fail("expected 16 hex digits");
+  c.fingerprint = std::stoull(fp, nullptr, 16);
+  return c;
+}
+
+Case ReadCase(const std::string& path) { return ParseCase(sim::ReadJsonFile(path), path); }
+
+std::unique_ptr<System> MakeCaseSystem(const Case& c, const std::string& file) {
+  std::unique_ptr<System> system = MakeSystem(c.system, file);
+  const std::vector<std::string> kinds = system->EventKinds();
+  if (std::find(kinds.begin(), kinds.end(), c.trace.event_kind) == kinds.end()) {
+    std::string list;
+    for (const auto& k : kinds) list += (list.empty() ? "" : ", ") + k;
+    throw sim::InputError(file, "outcome.event", "\"" + c.trace.event_kind + "\"", "expected one of " + list);
+  }
+  const std::size_t dims = system->Disturbances().size();
+  if (!c.trace.proposals.empty() && c.trace.proposals.front().mean.size() != dims)
+    throw sim::InputError(file, "proposals[0].mean", std::to_string(c.trace.proposals.front().mean.size()) + " values",
+                          "the system has " + std::to_string(dims) + " disturbance dimensions");
+  return system;
+}
+
+ReplayReport ReplayCase(System& system, const Case& c) {
+  ReplayReport r;
+  r.trace = ast::Replay(system, c.trace);
+  r.event = system.Event();
+  r.fingerprint = system.TrajectoryFingerprint();
+  auto differ = [&](const std::string& field, const std::string& expected, const std::string& got) {
+    r.differences.push_back(field + ": expected " + expected + ", got " + got);
+  };
+  const std::string got_kind = r.trace.event ? r.trace.event_kind : "no failure";
+  if (got_kind != c.trace.event_kind) differ("outcome.event", c.trace.event_kind, got_kind);
+  if (r.trace.actions.size() != c.trace.actions.size() || !r.trace.event)
+    differ("outcome.step", std::to_string(c.trace.actions.size()),
+           std::to_string(r.trace.actions.size()) + (r.trace.event ? "" : " steps without a failure"));
+  if (r.event.happened) {
+    if (r.event.time_s != c.event.time_s) differ("outcome.time_s", Number(c.event.time_s), Number(r.event.time_s));
+    if (r.event.x != c.event.x) differ("outcome.x", Number(c.event.x), Number(r.event.x));
+    if (r.event.y != c.event.y) differ("outcome.y", Number(c.event.y), Number(r.event.y));
+  }
+  const std::size_t common = std::min(r.trace.log_likelihoods.size(), c.trace.log_likelihoods.size());
+  std::size_t unequal = 0, first = common;
+  for (std::size_t t = 0; t < common; ++t)
+    if (r.trace.log_likelihoods[t] != c.trace.log_likelihoods[t]) {
+      if (unequal++ == 0) first = t;
+    }
+  if (unequal > 0)
+    differ("outcome.log_likelihoods[" + std::to_string(first) + "]", Number(c.trace.log_likelihoods[first]),
+           Number(r.trace.log_likelihoods[first]) + " (" + std::to_string(unequal) + " of " + std::to_string(common) +
+               " steps differ)");
+  if (r.trace.log_likelihood != c.trace.log_likelihood)
+    differ("outcome.log_likelihood", Number(c.trace.log_likelihood), Number(r.trace.log_likelihood));
+  if (r.trace.distance != c.trace.distance) differ("outcome.distance", Number(c.trace.distance), Number(r.trace.distance));
+  if (r.fingerprint != c.fingerprint) differ("fingerprint", FingerprintHex(c.fingerprint), FingerprintHex(r.fingerprint));
+  return r;
+}
+
+Case CaseFromTrace(System& system, const SystemSpec& spec, const ast::Trace& trace) {
+  if (!trace.event) throw std::invalid_argument("CaseFromTrace: the trace is not a failure");
+  Case c;
+  c.system = spec;
+  const ast::Trace again = ast::Replay(system, trace);
+  if (!(again == trace))
+    throw std::runtime_error("a failure found by the search did not replay the same: the " + system.Kind() +
+                             " system is not deterministic");
+  c.trace = trace;
+  c.event = system.Event();
+  c.fingerprint = system.TrajectoryFingerprint();
+  if (!c.event.happened || c.event.kind != trace.event_kind)
+    throw std::runtime_error("the " + system.Kind() + " system reports no event, or another kind, after a failure");
+  return c;
+}
+
+}  // namespace mldm::search

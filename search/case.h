@@ -1,0 +1,102 @@
+// Case files (`mldm-ast/case@1`, docs/FORMATS.md): one failure found by a search, kept with
+// everything that rebuilds the system and replays it (the system, its scenario and
+// configuration, the reset seed and the action seeds), what it did (the outcome and the
+// trajectory's fingerprint), and which search found it. Replaying a case checks that the
+// system still does exactly that.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "ast/trace.h"
+#include "ast/walk1d.h"
+#include "search/system.h"
+
+namespace mldm::search {
+
+inline constexpr const char* kCaseFormat = "mldm-ast/case@1";
+
+// What a system is built from.
+struct SystemSpec {
+  std::string kind = "walk1d";  // "robot" or "walk1d"
+  nlohmann::json scenario;      // robot: the scenario's source JSON (sim::ScenarioSpec::source)
+  std::string planner;          // robot: the planner (planner.kind): mldm, hcp, nbv or hfe
+  // robot: the registry JSON of mldm::Configuration (nested by dotted keys, without "format");
+  // walk1d: its parameters {"start", "threshold", "horizon", "sigma"}. Keys left out take their
+  // defaults; unknown keys and bad values are sim::InputErrors.
+  nlohmann::json configuration = nlohmann::json::object();
+};
+
+// Builds the system: a Walk1dSystem, or a RobotSystem from sim::ScenarioFromSource and a
+// Configuration loaded from `spec.configuration` (with planner.kind = spec.planner). Bad
+// content is a sim::InputError naming `origin` and the field.
+std::unique_ptr<System> MakeSystem(const SystemSpec& spec, const std::string& origin);
+// The robot half of MakeSystem (search/robot_case.cpp).
+std::unique_ptr<System> MakeRobotSystem(const SystemSpec& spec, const std::string& origin);
+// Checks a robot spec's scenario and configuration as MakeRobotSystem reads them, without
+// building the system (sim::InputError naming `origin` and the field).
+void ValidateRobotSpec(const SystemSpec& spec, const std::string& origin);
+
+// The configuration JSON a SystemSpec keeps for a system built from these parameters: every
+// key, so that a case does not depend on later changes of defaults.
+nlohmann::json Walk1dConfigurationJson(const ast::Walk1dParams& params);
+
+struct Case {
+  SystemSpec system;
+  // Which search found it: the solver, its seed, the failure's rank among those it kept (1:
+  // the most likely) and its parameters (the ast.* keys, nested without the "ast." prefix).
+  std::string solver = "mcts";
+  std::uint64_t solver_seed = 1;
+  int rank = 1;
+  nlohmann::json solver_parameters = nlohmann::json::object();
+  // What replays it and what it did: reset_seed, actions, proposals (empty: every step nominal),
+  // log_likelihoods per step, their total, event (true), event_kind and the final distance.
+  ast::Trace trace;
+  EventInfo event;  // kind, time and place of the failure, in the system's terms
+  std::uint64_t fingerprint = 0;
+};
+
+// The case's JSON document (seeds as decimal strings: JSON numbers lose precision above 2^53).
+nlohmann::json CaseToJson(const Case& c);
+// Atomic (sim::WriteFileAtomic).
+void WriteCase(const std::string& path, const Case& c);
+// Validates everything (format, fields, types, ranges, seeds, lengths, the totals, the
+// scenario, the configuration and the solver parameters): a bad document is a sim::InputError
+// naming `file`, the field and the value.
+Case ParseCase(const nlohmann::json& doc, const std::string& file);
+Case ReadCase(const std::string& path);
+
+// The system of a case, checked against the case: its event kind must be one of the system's
+// and its proposals must have one value per disturbance dimension (sim::InputError otherwise).
+std::unique_ptr<System> MakeCaseSystem(const Case& c, const std::string& file);
+
+// What a replay did and how it differs from what the case recorded.
+struct ReplayReport {
+  ast::Trace trace;  // what the replay did
+  EventInfo event;
+  std::uint64_t fingerprint = 0;
+  // One line per difference, "field: expected X, got Y"; empty when the case reproduced.
+  std::vector<std::string> differences;
+  bool Reproduced() const { return differences.empty(); }
+};
+
+// Replays the case's actions on `system` (from Reset(reset_seed)) and compares the outcome
+// (event kind, step, time, place, each step's log-likelihood, the total, the distance) and the
+// fingerprint with the case's, exactly.
+ReplayReport ReplayCase(System& system, const Case& c);
+
+// The case of a failure a search found: replays `trace` on `system` for the event's time and
+// place and the fingerprint. Throws std::runtime_error when the replay does not give the
+// trace back (a system that is not deterministic).
+Case CaseFromTrace(System& system, const SystemSpec& spec, const ast::Trace& trace);
+
+// Seeds as case files write them: decimal; read back from decimal or 0x-prefixed hex strings.
+std::string SeedText(std::uint64_t seed);
+// Throws sim::InputError(file, field, text, ...) unless `text` is a seed.
+std::uint64_t ParseSeedText(const std::string& text, const std::string& file, const std::string& field);
+
+}  // namespace mldm::search

@@ -1,0 +1,45 @@
+// The robot half of search/case.h: a RobotSystem rebuilt from a scenario source and the
+// registry JSON of a Configuration.
+#include <memory>
+
+#include "search/case.h"
+#include "search/configuration.h"
+#include "search/robot_system.h"
+#include "sim/input.h"
+#include "sim/scenario.h"
+
+namespace mldm::search {
+
+namespace {
+
+RobotSystemConfig RobotConfigFromSpec(const SystemSpec& spec, const std::string& origin) {
+  Configuration config;
+  config.registry.Load(spec.configuration, origin + ": configuration");
+  const nlohmann::json& c = spec.configuration;
+  const bool names_kind = c.contains("planner") && c["planner"].is_object() && c["planner"].contains("kind");
+  if (names_kind && config.planner.kind != spec.planner)
+    throw sim::InputError(origin, "planner", "\"" + spec.planner + "\"",
+                          "differs from the configuration's planner.kind \"" + config.planner.kind + "\"");
+  if (!names_kind) config.registry.Set("planner.kind=" + spec.planner);
+  config.sim.Validate();
+  return config.robot;
+}
+
+}  // namespace
+
+void ValidateRobotSpec(const SystemSpec& spec, const std::string& origin) {
+  RobotConfigFromSpec(spec, origin);
+  sim::ScenarioFromSource(spec.scenario, origin + ": scenario");
+}
+
+std::unique_ptr<System> MakeRobotSystem(const SystemSpec& spec, const std::string& origin) {
+  const RobotSystemConfig config = RobotConfigFromSpec(spec, origin);
+#ifdef MLDM_ROBOT_SYSTEM_PENDING  // TEMPORARY until RobotSystem is implemented (search/robot_system.cpp)
+  (void)config;
+  throw sim::InputError(origin, "system", "\"robot\"", "the robot system is not implemented yet");
+#else
+  return std::make_unique<RobotSystem>(sim::ScenarioFromSource(spec.scenario, origin + ": scenario"), config);
+#endif
+}
+
+}  // namespace mldm::search
