@@ -1,5 +1,7 @@
-// mldm-ast: the command line. Subcommands: explore (run one episode), render (draw a scenario
-// or an episode), scenario (describe or export a scenario). Bad input: one line, exit 2.
+// mldm-ast: the command line. Subcommands: explore (run one episode), render (draw a scenario,
+// an episode or a case), scenario (describe or export a scenario), evaluate (the planner
+// comparison), config, stress (search for failures, write cases), replay (check a case),
+// stress-compare (the solvers' progress over seeds). Bad input: one line, exit 2.
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -20,6 +22,7 @@
 #include "sim/world.h"
 #include "search/configuration.h"
 #include "app/evaluate.h"
+#include "app/stress.h"
 
 namespace {
 
@@ -106,21 +109,7 @@ int Explore(const ExploreArgs& a) {
   return 0;
 }
 
-int Render(const std::string& scenario, const std::string& log_path, const std::string& out, const std::string& title,
-           const std::string& region, double at_s) {
-  std::optional<sim::EpisodeLog> log;
-  sim::ScenarioSpec spec;
-  if (!log_path.empty()) {
-    log = sim::ReadEpisodeLog(log_path);
-    spec = sim::ScenarioFromSource(log->scenario_source, log_path + ": scenario");
-  } else if (!scenario.empty()) {
-    spec = sim::LoadScenario(scenario);
-  } else {
-    throw sim::InputError("render", "", "", "give --scenario or --log (or a log file as the argument)");
-  }
-  const sim::World world(std::move(spec), sim::SimParams{});
-  sim::RenderOptions opts;
-  opts.title = title;
+void ApplyRenderOptions(sim::RenderOptions& opts, const std::string& region, double at_s) {
   if (!std::isfinite(at_s)) throw sim::InputError("--at", "", std::to_string(at_s), "must be a finite time in seconds");
   opts.at_s = at_s;
   if (!region.empty()) {
@@ -133,6 +122,30 @@ int Render(const std::string& scenario, const std::string& log_path, const std::
     opts.region_lo = {v[0], v[1]};
     opts.region_hi = {v[2], v[3]};
   }
+}
+
+int Render(const std::string& scenario, const std::string& log_path, const std::string& out, const std::string& title,
+           const std::string& region, double at_s) {
+  std::optional<sim::EpisodeLog> log;
+  sim::ScenarioSpec spec;
+  if (!log_path.empty() && LooksLikeCase(log_path)) {
+    sim::RenderOptions opts;
+    opts.title = title;
+    ApplyRenderOptions(opts, region, at_s);
+    return RenderCase(log_path, out, opts);
+  }
+  if (!log_path.empty()) {
+    log = sim::ReadEpisodeLog(log_path);
+    spec = sim::ScenarioFromSource(log->scenario_source, log_path + ": scenario");
+  } else if (!scenario.empty()) {
+    spec = sim::LoadScenario(scenario);
+  } else {
+    throw sim::InputError("render", "", "", "give --scenario or --log (or a log file as the argument)");
+  }
+  sim::RenderOptions opts;
+  opts.title = title;
+  ApplyRenderOptions(opts, region, at_s);
+  const sim::World world(std::move(spec), sim::SimParams{});
   sim::Render(world, log ? &*log : nullptr, out, opts);
   std::printf("wrote %s\n", out.c_str());
   return 0;
@@ -184,7 +197,7 @@ int main(int argc, char** argv) {
   std::string r_scenario, r_log, r_out, r_title, r_region;
   double r_at = -1.0;
   auto* render = app.add_subcommand("render", "Draw a scenario, or an episode from its log, to PNG or SVG");
-  render->add_option("log", r_log, "An episode log (same as --log)");
+  render->add_option("log", r_log, "An episode log (same as --log), or a case file written by stress");
   render->add_option("--log", r_log, "An episode log written by explore --log");
   render->add_option("--scenario", r_scenario, "Draw this scenario alone (no log)");
   render->add_option("--out,-o", r_out, "Output picture (.png or .svg)")->required();
@@ -212,6 +225,44 @@ int main(int argc, char** argv) {
   evaluate->add_option("--out,-o", ev.out, "Output directory: table.md, evaluation.json, coverage-SCENARIO.png")->required();
   evaluate->add_flag("--json", ev.json, "Print one JSON object");
 
+  StressArgs st;
+  auto* stress = app.add_subcommand("stress", "Search a system for its most likely failures and write each as a case file");
+  auto add_system = [](CLI::App* cmd, SystemArgs& a) {
+    cmd->add_option("--system", a.system, "walk1d, or robot (the default, with --scenario and --planner)")
+        ->check(CLI::IsMember({"walk1d", "robot"}));
+    cmd->add_option("--scenario", a.scenario, "subway | maze | cave | NAME:SEED | path to a scenario JSON");
+    cmd->add_option("--planner", a.planner, "mldm | hcp | nbv | hfe (default: the configuration's planner.kind, mldm)")
+        ->check(CLI::IsMember({"mldm", "hcp", "nbv", "hfe"}));
+    cmd->add_option("--config", a.config, "Configuration file (mldm-ast/config@1); may hold ast.* keys, and walk1d's");
+    cmd->add_option("--set", a.sets, "Override one parameter: key=value (repeatable; ast.* for the solver, start= etc. for walk1d)");
+  };
+  add_system(stress, st);
+  stress->add_option("--solver", st.solver, "mcts | random | cem")->check(CLI::IsMember({"mcts", "random", "cem"}))->capture_default_str();
+  stress->add_option("--iterations", st.iterations, "Budget: iterations (episodes)");
+  stress->add_option("--seconds", st.seconds, "Budget: wall-clock seconds (not repeatable)");
+  stress->add_option("--steps", st.steps, "Budget: simulator steps");
+  stress->add_option("--seed", st.seed, "The solver's seed")->check(CLI::NonNegativeNumber)->capture_default_str();
+  stress->add_option("--reset-seed", st.reset_seed, "The system's seed (its own noise)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  stress->add_option("--out,-o", st.out, "Output directory: case-NNN-KIND.json and summary.json")->required();
+  stress->add_flag("--json", st.json, "Print one JSON object");
+
+  std::string rp_case;
+  bool rp_json = false;
+  auto* replay = app.add_subcommand("replay", "Re-run a case: exit 0 if its outcome and fingerprint match, 1 (with what differs) if not");
+  replay->add_option("case", rp_case, "A case file (mldm-ast/case@1)")->required();
+  replay->add_flag("--json", rp_json, "Print one JSON object");
+
+  CompareArgs cmp;
+  auto* compare = app.add_subcommand("stress-compare", "Best failure log-likelihood against simulator steps for several solvers and seeds: chart and table");
+  add_system(compare, cmp);
+  compare->add_option("--solvers", cmp.solvers, "Solvers (comma-separated)")->delimiter(',')->capture_default_str();
+  compare->add_option("--seeds", cmp.seeds, "Solver seeds (comma-separated)")->delimiter(',')->capture_default_str();
+  compare->add_option("--steps", cmp.steps, "Simulator-step budget of each search")->capture_default_str();
+  compare->add_option("--reset-seed", cmp.reset_seed, "The system's seed")->check(CLI::NonNegativeNumber)->capture_default_str();
+  compare->add_option("--out,-o", cmp.out, "The chart (.png or .svg)")->required();
+  compare->add_option("--table", cmp.table, "Also write the Markdown table here");
+  compare->add_flag("--json", cmp.json, "Print one JSON object");
+
   bool c_markdown = false;
   auto* config_cmd = app.add_subcommand("config", "Print every parameter with its default: a configuration file to start from");
   config_cmd->add_flag("--markdown", c_markdown, "Print the parameter table of docs/CONFIG.md instead");
@@ -234,6 +285,9 @@ int main(int argc, char** argv) {
   try {
     if (explore->parsed()) return Explore(ex);
     if (evaluate->parsed()) return Evaluate(ev);
+    if (stress->parsed()) return Stress(st);
+    if (replay->parsed()) return ReplayCaseCommand(rp_case, rp_json);
+    if (compare->parsed()) return StressCompare(cmp);
     if (render->parsed()) return Render(r_scenario, r_log, r_out, r_title, r_region, r_at);
     if (scenario->parsed()) return Scenario(s_scenario, s_out, s_json);
     if (config_cmd->parsed()) {

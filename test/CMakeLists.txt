@@ -26,14 +26,16 @@ add_executable(mldm_tests
   ast/solver_test.cpp
   ast/trace_test.cpp
   ast/walk1d_test.cpp
+  search/case_test.cpp
 )
-target_link_libraries(mldm_tests PRIVATE mldm::planner mldm::ast GTest::gtest_main GTest::gmock)
+target_link_libraries(mldm_tests PRIVATE mldm::planner mldm::ast mldm::search GTest::gtest_main GTest::gmock)
 target_compile_definitions(mldm_tests PRIVATE MLDM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(mldm_tests DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.docs_config COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/docs_config_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.evaluate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/evaluate_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.stress COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stress_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.explore_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/explore_render_test.sh $<TARGET_FILE:mldm-ast>)
 
 # A sanitized build installs sanitized libraries: the example must link the runtime too.
