@@ -415,12 +415,16 @@ int StressCompare(const CompareArgs& a) {
   const Setup setup = MakeSetup(a);
   std::unique_ptr<search::System> probe = search::MakeSystem(setup.spec, "stress-compare");
 
-  // Checkpoints: 40 log-spaced points from 100 steps to the budget, and each power of ten.
+  // Checkpoints: 40 log-spaced points from 100 steps to the budget, and the table's 1000, 3000,
+  // 10000, 30000, ... and the budget itself.
   std::vector<std::int64_t> grid;
   const double lo = std::log(100.0), hi = std::log(static_cast<double>(a.steps));
   for (int i = 0; i <= 40; ++i) grid.push_back(static_cast<std::int64_t>(std::llround(std::exp(lo + (hi - lo) * i / 40.0))));
   std::vector<std::int64_t> table_steps;
-  for (std::int64_t p = 1000; p < a.steps; p *= 10) table_steps.push_back(p);
+  for (std::int64_t p = 1000; p < a.steps; p *= 10) {
+    table_steps.push_back(p);
+    if (3 * p < a.steps) table_steps.push_back(3 * p);
+  }
   table_steps.push_back(a.steps);
   for (auto p : table_steps) grid.push_back(p);
   std::sort(grid.begin(), grid.end());
@@ -458,6 +462,7 @@ int StressCompare(const CompareArgs& a) {
 
   sim::LineChart chart;
   chart.title = setup.label + ": best failure log-likelihood, mean and range over " + std::to_string(a.seeds.size()) + " seeds";
+  if (setup.spec.kind == "walk1d") chart.title = "walk1d: best log-likelihood, mean and range over " + std::to_string(a.seeds.size()) + " seeds";
   chart.x_label = "simulator steps";
   chart.y_label = "best log-likelihood";
   chart.log_x = true;
@@ -494,10 +499,10 @@ int StressCompare(const CompareArgs& a) {
         else if (all) std::snprintf(cell, sizeof cell, " %.2f [%.2f, %.2f] |", mean, mn, mx);
         else std::snprintf(cell, sizeof cell, " %.2f [%.2f, %.2f], %zu of %zu seeds |", mean, mn, mx, v.size(), best[si].size());
         table += cell;
-        nlohmann::json per_seed = nlohmann::json::array();
-        for (const auto& run : best[si]) per_seed.push_back(std::isnan(run[g]) ? nlohmann::json(nullptr) : nlohmann::json(run[g]));
-        points.push_back({{"steps", grid[g]}, {"best", per_seed}, {"mean", v.empty() ? nlohmann::json(nullptr) : nlohmann::json(mean)}});
       }
+      nlohmann::json per_seed = nlohmann::json::array();
+      for (const auto& run : best[si]) per_seed.push_back(std::isnan(run[g]) ? nlohmann::json(nullptr) : nlohmann::json(run[g]));
+      points.push_back({{"steps", grid[g]}, {"best", per_seed}, {"mean", v.empty() ? nlohmann::json(nullptr) : nlohmann::json(mean)}});
     }
     table += "\n";
     json_out["solvers"][a.solvers[si]] = points;
@@ -512,9 +517,10 @@ int StressCompare(const CompareArgs& a) {
       const double step = gap / t;
       optimum = std::max(optimum, t * ast::NormalLogDensity(step, 0.0, p.sigma));
     }
-    char name[64];
-    std::snprintf(name, sizeof name, "exact optimum %.2f", optimum);
-    chart.series.push_back({name, {static_cast<double>(grid.front()), static_cast<double>(grid.back())}, {optimum, optimum}, {}, {}});
+    char title[64];
+    std::snprintf(title, sizeof title, " (exact optimum %.2f)", optimum);
+    chart.title += title;
+    chart.series.push_back({"optimum", {static_cast<double>(grid.front()), static_cast<double>(grid.back())}, {optimum, optimum}, {}, {}});
     json_out["optimum"] = optimum;
   }
   sim::WriteChart(chart, a.out);
