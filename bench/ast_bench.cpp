@@ -1,8 +1,11 @@
 // Micro-benchmarks of the AST solvers on walk1d (docs/PERFORMANCE.md lists the figures and
-// commands): MCTS iterations, and the cost of expanding a node as the tree gets deeper.
+// commands): MCTS iterations, the cost of expanding a node as the tree gets deeper, MCTS
+// iterations at a given tree depth, and peak memory.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <fstream>
+#include <string>
 
 #include "ast/mcts.h"
 #include "ast/walk1d.h"
@@ -10,6 +13,25 @@
 namespace {
 
 using namespace mldm;
+
+// The process's resident set: its peak since the last ResetPeakRss (VmHWM), in MB; 0 where
+// /proc does not say.
+double PeakRssMb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return 0.0;
+}
+double RssMb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return 0.0;
+}
+// Linux: writing 5 to clear_refs resets the peak to the current resident set.
+void ResetPeakRss() { std::ofstream("/proc/self/clear_refs") << "5"; }
 
 // A walk that never fails, so that every episode runs to its horizon.
 ast::Walk1d NoFailureWalk(int horizon) {
@@ -65,5 +87,53 @@ void BM_MctsExpandAtDepth(benchmark::State& state) {
   state.SetLabel(state.range(1) ? "snapshots" : "replay from the root");
 }
 BENCHMARK(BM_MctsExpandAtDepth)->ArgsProduct({{10, 50, 100}, {1, 0}})->Unit(benchmark::kNanosecond);
+
+// MCTS iterations at tree depth range(0): a chain of that depth (k = 1, alpha = 0: one child a
+// node) over a walk that never fails, with episodes of depth + 10 steps. Every timed iteration
+// descends the whole chain, loads the state of its deepest node (range(1) = 1: one restore of
+// its snapshot; 0: the memory cap at 0, replaying the chain from the root), rolls out the last
+// 10 steps and backs up. Items are MCTS iterations.
+void BM_MctsIterationAtDepth(benchmark::State& state) {
+  const int depth = static_cast<int>(state.range(0));
+  ast::Walk1d walk = NoFailureWalk(depth + 10);
+  ast::SolverConfig config;
+  config.mcts.k = 1.0;
+  config.mcts.alpha = 0.0;
+  config.mcts.max_depth = depth;
+  config.mcts.max_snapshots = state.range(1) ? 1000000 : 0;
+  ast::Mcts mcts(walk, config);
+  for (int i = 0; i < depth; ++i) mcts.Iterate();  // the chain
+  for (auto _ : state) mcts.Iterate();
+  state.SetItemsProcessed(state.iterations());
+  state.SetLabel(state.range(1) ? "snapshots" : "replay from the root");
+}
+BENCHMARK(BM_MctsIterationAtDepth)->ArgsProduct({{10, 50, 100}, {1, 0}})->Unit(benchmark::kNanosecond);
+
+// Peak memory of a whole default MCTS search of range(0) iterations: on the classic walk
+// (range(1) = 0: threshold 10, horizon 30; most iterations end at nodes already known to be
+// terminal, so the tree stays small) and on a walk of 100 steps that never fails (range(1) = 1:
+// about one new node an iteration, up to the default cap of 100000 snapshots and beyond it).
+// The figure is the process's peak resident set during the search less the resident set before.
+void BM_MctsSearchMemory(benchmark::State& state) {
+  const ast::Walk1dParams p = state.range(1) ? ast::Walk1dParams{0.0, 1e9, 100, 1.0} : ast::Walk1dParams{};
+  ast::SolverConfig config;
+  config.budget.iterations = static_cast<int>(state.range(0));
+  double peak = 0.0, nodes = 0.0, snapshots = 0.0;
+  for (auto _ : state) {
+    const double before = RssMb();
+    ResetPeakRss();
+    ast::Walk1d walk(p);
+    const ast::SolverResult r = ast::Mcts(walk, config).Run();
+    peak = PeakRssMb() - before;
+    nodes = static_cast<double>(r.stats.tree_nodes);
+    snapshots = static_cast<double>(r.stats.stored_snapshots);
+  }
+  state.counters["peak_rss_mb"] = peak;
+  state.counters["tree_nodes"] = nodes;
+  state.counters["snapshots"] = snapshots;
+  state.SetItemsProcessed(state.iterations() * config.budget.iterations);
+  state.SetLabel(state.range(1) ? "horizon 100, no failure" : "threshold 10, horizon 30");
+}
+BENCHMARK(BM_MctsSearchMemory)->Args({100000, 0})->Args({10000, 1})->Args({50000, 1})->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
