@@ -20,11 +20,8 @@ const std::vector<std::string>& RobotPlanners() {
   return names;
 }
 
-std::string Number(double v) {
-  char text[40];
-  std::snprintf(text, sizeof text, "%.17g", v);
-  return text;
-}
+// As the case file writes it: the shortest text that reads back to the same double.
+std::string Number(double v) { return nlohmann::json(v).dump(); }
 
 ast::Walk1dParams Walk1dFromJson(const nlohmann::json& configuration, const std::string& origin) {
   ast::Walk1dParams params;
