@@ -4,6 +4,7 @@ add_library(mldm_planner
   episode_runner.cpp
   frontier.cpp
   global_irm.cpp
+  graph_disturbance.cpp
   kinodynamic.cpp
   local_policy.cpp
   mldm.cpp

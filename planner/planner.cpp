@@ -351,7 +351,11 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
     frontiers = ExtractFrontiers(map_, frontier_params);
   }
   const GridDistances distances = Dijkstra(costs, r);
-  irm_.Apply(irm_.ComputeUpdates(map_, state.terrain_belief, sensor, r, frontiers, config_.global_irm, &costs, &distances));
+  std::vector<GraphUpdate> updates =
+      irm_.ComputeUpdates(map_, state.terrain_belief, sensor, r, frontiers, config_.global_irm, &costs, &distances);
+  if (graph_disturbance_.Active())
+    graph_disturbance_.Perturb(updates, irm_, r, now, config_.global_irm.frontier_match_m, config_.exec.goal_reach_m + 1.0);
+  irm_.Apply(updates);
 
   Decision d;
   d.time_s = now;

@@ -14,6 +14,7 @@
 #include "planner/controller.h"
 #include "planner/frontier.h"
 #include "planner/global_irm.h"
+#include "planner/graph_disturbance.h"
 #include "planner/kinodynamic.h"
 #include "planner/local_policy.h"
 #include "planner/mldm.h"
@@ -138,6 +139,9 @@ class Planner final : public Controller {
   int switches_local_to_global() const { return switches_l2g_; }
   int switches_global_to_local() const { return switches_g2l_; }
   int cycles() const { return cycles_; }
+  // A stress tester's disturbance of the global IRM's updates, from now on (planner/graph_disturbance.h).
+  void DisturbGraph(const GraphDisturbanceStep& step, double now_s) { graph_disturbance_.Schedule(step, now_s); }
+  const GraphDisturbance& graph_disturbance() const { return graph_disturbance_; }
   void StartRecording() override;
   // One "decision" record per cycle, and "overlay" records: the final global IRM (edges,
   // breadcrumbs, frontiers) and the last plan (docs/FORMATS.md).
@@ -172,6 +176,7 @@ class Planner final : public Controller {
   sim::TerrainSensorParams terrain_sensor_;
   RobotMap map_;
   GlobalIrm irm_;
+  GraphDisturbance graph_disturbance_;
   sim::Rng rng_;
   double next_cycle_s_ = 0.0;
   double last_cycle_s_ = -1e9;

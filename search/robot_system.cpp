@@ -1,5 +1,15 @@
 #include "search/robot_system.h"
 
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <numbers>
+#include <stdexcept>
+
+#include "planner/episode_runner.h"
+#include "sim/input.h"
+#include "sim/stats.h"
+
 namespace mldm::search {
 
 void RegisterDisturbanceParams(sim::ConfigRegistry& r, DisturbanceParams& p, const std::string& k) {
@@ -29,6 +39,260 @@ void RegisterStressParams(sim::ConfigRegistry& r, StressParams& p, const std::st
   r.Add(k + "oscillation_switches", &p.oscillation_switches, 1, 100000, "stuck (oscillation): more policy switches than this within the window");
   r.Add(k + "oscillation_window_s", &p.oscillation_window_s, 1.0, 3600.0, "the window in which policy switches are counted (s)");
   r.Add(k + "clearance_scale_m", &p.clearance_scale_m, 0.01, 100.0, "the clearance that counts as distance 1 in the distance to failure (m)");
+}
+
+// ---------------------------------------------------------------------------------------------
+// RobotSystem
+
+namespace {
+
+// The disturbance dimensions, each a standard normal, in this order (docs/STRESS.md).
+enum Dim : std::size_t {
+  kTerrainBias,
+  kHiddenHazard,
+  kOdometrySpeed,
+  kOdometryTurn,
+  kPoseJump,
+  kPoseJumpX,
+  kPoseJumpY,
+  kPoseJumpTheta,
+  kGraphDrop,
+  kGraphDropPick,
+  kGraphDelay,
+  kGraphSpurious,
+  kSpuriousRange,
+  kSpuriousBearing,
+  kDims
+};
+
+const char* const kDimNames[kDims] = {"terrain_bias",    "hidden_hazard", "odometry_speed", "odometry_turn",
+                                      "pose_jump",       "pose_jump_x",   "pose_jump_y",    "pose_jump_theta",
+                                      "graph_drop",      "graph_drop_pick", "graph_delay",  "graph_spurious",
+                                      "spurious_range",  "spurious_bearing"};
+
+enum Kind : int { kCollision, kHazard, kStuck, kOscillation };
+const char* const kKindNames[] = {"collision", "hazard", "stuck", "oscillation"};
+
+// z above this happens with probability p under N(0, 1).
+double Threshold(double p) { return p <= 0.0 ? INFINITY : sim::NormalQuantile(1.0 - p); }
+
+}  // namespace
+
+struct RobotSystem::State : ast::SimState {
+  sim::EpisodeState episode;
+  std::unique_ptr<planner::Planner> planner;
+  bool scanned = true;
+  int step = 0;
+  std::uint64_t fingerprint = 0;
+  // Stuck: the time coverage last grew, and the longest stretch without it (while frontiers remained).
+  std::size_t covered_cells = 0;
+  double progress_s = 0.0;
+  double longest_idle_s = 0.0;
+  // Oscillation: the times of recent policy switches, and the most within the window so far.
+  int switches = 0;
+  std::deque<double> switch_times;
+  int most_switches = 0;
+  EventInfo event;
+  int event_kind = -1;
+
+  State() = default;
+  State(const State& o)
+      : ast::SimState(o),
+        episode(o.episode),
+        planner(o.planner ? std::make_unique<planner::Planner>(*o.planner) : nullptr),
+        scanned(o.scanned),
+        step(o.step),
+        fingerprint(o.fingerprint),
+        covered_cells(o.covered_cells),
+        progress_s(o.progress_s),
+        longest_idle_s(o.longest_idle_s),
+        switches(o.switches),
+        switch_times(o.switch_times),
+        most_switches(o.most_switches),
+        event(o.event),
+        event_kind(o.event_kind) {}
+  State& operator=(const State& o) {
+    if (this != &o) {
+      State copy(o);
+      *this = std::move(copy);
+    }
+    return *this;
+  }
+  State& operator=(State&&) = default;
+};
+
+RobotSystem::RobotSystem(sim::ScenarioSpec scenario, const RobotSystemConfig& config)
+    : world_(std::make_shared<const sim::World>(std::move(scenario), config.sim)),
+      config_(config),
+      state_(std::make_unique<State>()),
+      values_(kDims, 0.0) {
+  config_.sim.Validate();
+  if (config_.planner.kind != "mldm" && config_.planner.kind != "hcp" && config_.planner.kind != "nbv" &&
+      config_.planner.kind != "hfe")
+    throw sim::InputError("configuration", "planner.kind", config_.planner.kind, "expected mldm, hcp, nbv or hfe");
+  Reset(0);
+}
+
+RobotSystem::~RobotSystem() = default;
+
+std::vector<ast::Disturbance> RobotSystem::Disturbances() const {
+  std::vector<ast::Disturbance> d;
+  for (const char* name : kDimNames) d.push_back({name, 0.0, 1.0});
+  return d;
+}
+
+std::vector<std::string> RobotSystem::EventKinds() const { return {std::begin(kKindNames), std::end(kKindNames)}; }
+
+const sim::EpisodeState& RobotSystem::episode() const { return state_->episode; }
+const planner::Planner& RobotSystem::planner() const { return *state_->planner; }
+
+void RobotSystem::Reset(std::uint64_t seed) {
+  State s;
+  s.episode = sim::Reset(*world_, seed);
+  s.planner = std::make_unique<planner::Planner>(config_.planner, *world_, seed);
+  s.covered_cells = s.episode.coverage.covered_cells();
+  s.fingerprint = sim::Mix64(seed ^ 0x726F626F74ull);
+  *state_ = std::move(s);
+  if (record_) {
+    log_ = {};
+    log_.scenario_source = world_->scenario().source;
+    log_.seed = seed;
+    log_.controller = config_.planner.kind;
+    log_.samples.push_back(sim::SampleOf(*world_, state_->episode));
+    state_->planner->StartRecording();
+  }
+}
+
+double RobotSystem::Distance() const {
+  const State& s = *state_;
+  if (s.event.happened) return 0.0;
+  const StressParams& p = config_.stress;
+  const double collision = s.episode.min_obstacle_clearance_m / p.clearance_scale_m;
+  const double hazard = s.episode.min_lethal_clearance_m / p.clearance_scale_m;
+  const double stuck = 1.0 - std::min(1.0, s.longest_idle_s / p.stuck_window_s);
+  const double oscillation = 1.0 - std::min(1.0, s.most_switches / static_cast<double>(p.oscillation_switches + 1));
+  return std::max(0.0, std::min({collision, hazard, stuck, oscillation}));
+}
+
+ast::StepResult RobotSystem::Advance(std::uint64_t action_seed, const ast::Proposal* proposal) {
+  State& s = *state_;
+  if (s.event.happened) throw std::logic_error("RobotSystem::Step after a failure");
+  static const std::vector<ast::Disturbance> nominal = [] {
+    std::vector<ast::Disturbance> d;
+    for (const char* name : kDimNames) d.push_back({name, 0.0, 1.0});
+    return d;
+  }();
+  const ast::DisturbanceSample sample = ast::SampleDisturbance(action_seed, nominal, proposal, values_);
+  const DisturbanceParams& d = config_.disturbance;
+  const StressParams& sp = config_.stress;
+  const sim::World& world = *world_;
+  sim::EpisodeState& ep = s.episode;
+  const double now = ep.time_s(world);
+
+  // Terrain risk: this step's measurement bias; a hidden hazard from now on.
+  ep.disturbance.terrain_bias = d.terrain_bias_sigma * values_[kTerrainBias];
+  if (values_[kHiddenHazard] > Threshold(d.hidden_hazard_p))
+    ep.disturbance.hidden.push_back({ep.robot.pose.position(), d.hidden_radius_m, d.hidden_underreport});
+  // Localization: this step's odometry errors; a jump of the estimate now.
+  ep.disturbance.odometry_speed_error = d.odometry_speed_sigma * values_[kOdometrySpeed];
+  ep.disturbance.odometry_turn_bias_rps = d.odometry_turn_sigma * values_[kOdometryTurn];
+  if (values_[kPoseJump] > Threshold(d.pose_jump_p)) {
+    ep.estimated_pose.x += d.pose_jump_sigma_m * values_[kPoseJumpX];
+    ep.estimated_pose.y += d.pose_jump_sigma_m * values_[kPoseJumpY];
+    ep.estimated_pose.theta = sim::WrapAngle(ep.estimated_pose.theta + d.pose_jump_sigma_rad * values_[kPoseJumpTheta]);
+  }
+  // Graph updates.
+  planner::GraphDisturbanceStep g;
+  g.drop = values_[kGraphDrop] > Threshold(d.graph_drop_p);
+  g.drop_pick = sim::NormalCdf(values_[kGraphDropPick]);
+  if (values_[kGraphDelay] > Threshold(d.graph_delay_p)) g.hold_s = d.graph_delay_s;
+  if (values_[kGraphSpurious] > Threshold(d.graph_spurious_p)) {
+    g.spurious = true;
+    const double range = 4.0 + std::fabs(d.spurious_range_m * values_[kSpuriousRange]);
+    const double bearing = 2.0 * std::numbers::pi * sim::NormalCdf(values_[kSpuriousBearing]);
+    g.spurious_at = ep.estimated_pose.position() + sim::Vec2{range * std::cos(bearing), range * std::sin(bearing)};
+    g.spurious_gain_m2 = d.spurious_gain_m2;
+    g.spurious_life_s = d.spurious_life_s;
+  }
+  if (g.drop || g.hold_s > 0.0 || g.spurious) s.planner->DisturbGraph(g, now);
+
+  // The step's ticks, as RunEpisode runs them.
+  const auto ticks = std::max<std::int64_t>(1, std::llround(sp.step_s * world.params().tick_hz));
+  const auto horizon = static_cast<std::int64_t>(std::llround(sp.horizon_s * world.params().tick_hz));
+  const std::size_t events_before = ep.events.size();
+  for (std::int64_t i = 0; i < ticks && ep.tick < horizon && ep.alive && ep.events.size() == events_before; ++i) {
+    const sim::VelocityCommand cmd = s.planner->Command(world, ep, s.scanned);
+    const sim::StepResult r = sim::Step(world, ep, cmd);
+    s.scanned = r.scanned;
+    if (record_ && (r.scanned || r.new_events > 0 || !ep.alive)) log_.samples.push_back(sim::SampleOf(world, ep));
+  }
+  ++s.step;
+  const double t = ep.time_s(world);
+  s.fingerprint = sim::Mix64(s.fingerprint ^ sim::Fingerprint(ep));
+
+  ast::StepResult out;
+  out.log_likelihood = sample.log_likelihood;
+  out.proposal_log_likelihood = sample.proposal_log_likelihood;
+
+  // Failures, first come first served: the simulator's, then stuck and oscillation.
+  if (ep.events.size() > events_before) {
+    const sim::Event& e = ep.events[events_before];
+    s.event_kind = e.kind == sim::EventKind::kCollision ? kCollision : kHazard;
+    s.event = {true, kKindNames[s.event_kind], e.time_s, e.where.x, e.where.y};
+  }
+  const std::size_t covered = ep.coverage.covered_cells();
+  if (covered > s.covered_cells || s.planner->global_irm().alive_frontiers() == 0) {
+    s.covered_cells = std::max(covered, s.covered_cells);
+    s.progress_s = t;
+  }
+  s.longest_idle_s = std::max(s.longest_idle_s, t - s.progress_s);
+  const int switches = s.planner->switches_local_to_global() + s.planner->switches_global_to_local();
+  for (; s.switches < switches; ++s.switches) s.switch_times.push_back(t);
+  while (!s.switch_times.empty() && s.switch_times.front() <= t - sp.oscillation_window_s) s.switch_times.pop_front();
+  s.most_switches = std::max(s.most_switches, static_cast<int>(s.switch_times.size()));
+  if (!s.event.happened && s.longest_idle_s >= sp.stuck_window_s) {
+    s.event_kind = kStuck;
+    s.event = {true, kKindNames[kStuck], t, ep.robot.pose.x, ep.robot.pose.y};
+  }
+  if (!s.event.happened && s.most_switches > sp.oscillation_switches) {
+    s.event_kind = kOscillation;
+    s.event = {true, kKindNames[kOscillation], t, ep.robot.pose.x, ep.robot.pose.y};
+  }
+  out.event = s.event.happened;
+  out.event_kind = out.event ? s.event_kind : 0;
+  out.done = out.event || ep.tick >= horizon || !ep.alive;
+  out.distance = Distance();
+  return out;
+}
+
+std::shared_ptr<const ast::SimState> RobotSystem::Save() const { return std::make_shared<State>(*state_); }
+
+void RobotSystem::Restore(const ast::SimState& state) {
+  const auto* s = dynamic_cast<const State*>(&state);
+  if (!s) throw std::invalid_argument("RobotSystem::Restore: not a RobotSystem state");
+  if (record_) throw std::logic_error("RobotSystem::Restore while recording: a log is of one straight run");
+  *state_ = *s;
+}
+
+std::uint64_t RobotSystem::TrajectoryFingerprint() const { return state_->fingerprint; }
+
+EventInfo RobotSystem::Event() const { return state_->event; }
+
+void RobotSystem::StartRecording() { record_ = true; }
+
+sim::EpisodeLog RobotSystem::Log() const {
+  if (!record_) throw std::logic_error("RobotSystem::Log without StartRecording");
+  sim::EpisodeLog log = log_;
+  const sim::EpisodeState& ep = state_->episode;
+  log.events = ep.events;
+  log.extra = state_->planner->LogRecords();
+  sim::CaptureCoverage(ep, log);
+  log.summary = planner::EpisodeSummary(*world_, ep);
+  log.summary["planner"] = config_.planner.kind;
+  if (state_->event.happened)
+    log.summary["failure"] = {{"kind", state_->event.kind}, {"time_s", state_->event.time_s},
+                              {"x", state_->event.x}, {"y", state_->event.y}};
+  return log;
 }
 
 }  // namespace mldm::search

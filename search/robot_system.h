@@ -51,7 +51,7 @@ struct StressParams {
   double step_s = 1.0;      // simulated time per AST step
   double horizon_s = 180.0; // an episode ends after this long without a failure
   double stuck_window_s = 60.0;      // stuck: no new coverage this long while frontiers remain
-  int oscillation_switches = 12;     // stuck: more policy switches than this ...
+  int oscillation_switches = 40;     // stuck: more policy switches than this ...
   double oscillation_window_s = 60.0;  // ... within this long
   double clearance_scale_m = 1.0;    // distances: a clearance of this much counts 1 (see Distance)
 };
@@ -103,6 +103,7 @@ class RobotSystem final : public System {
   std::unique_ptr<State> state_;
   std::vector<double> values_;
   bool record_ = false;
+  sim::EpisodeLog log_;  // while recording: the trajectory so far
 };
 
 }  // namespace mldm::search

@@ -28,7 +28,8 @@ void TakeScan(const World& world, EpisodeState& s, bool observe_terrain) {
   truth.resize(static_cast<std::size_t>(lp.beams));
   world.Scan(s.robot.pose, lp.range_m, truth);
   s.coverage.Update(s.robot.pose, truth, world.params().coverage.radius_m);
-  if (observe_terrain) s.terrain_belief.Observe(world, s.robot.pose, truth, s.rng.terrain);
+  if (observe_terrain)
+    s.terrain_belief.Observe(world, s.robot.pose, truth, s.rng.terrain, s.disturbance.Any() ? &s.disturbance : nullptr);
   s.scan.resize(truth.size());
   // Fences return points only at close range (coverage and terrain above saw through them).
   const bool fences = world.has_fences() && lp.fence_detect_range_m > 0.0 &&
@@ -142,6 +143,10 @@ StepResult Step(const World& world, EpisodeState& s, const VelocityCommand& cmd)
     const OdometryParams& op = p.odometry;
     s.odometry.v_mps = s.robot.v_mps * (1.0 + op.speed_noise_frac * s.rng.odometry.Normal());
     s.odometry.omega_rps = s.robot.omega_rps + op.turn_noise_rps * s.rng.odometry.Normal();
+    if (s.disturbance.odometry_speed_error != 0.0 || s.disturbance.odometry_turn_bias_rps != 0.0) {
+      s.odometry.v_mps *= 1.0 + s.disturbance.odometry_speed_error;
+      s.odometry.omega_rps += s.disturbance.odometry_turn_bias_rps;
+    }
   } else {
     s.odometry = {};
   }

@@ -52,6 +52,25 @@ struct EpisodeRngs {
   bool operator==(const EpisodeRngs&) const = default;
 };
 
+// Disturbances of the robot's sensing, set by a stress tester (search/robot_system.h) and
+// zero in a nominal episode, where they change nothing. Part of the state, so snapshots keep them.
+struct SensorDisturbance {
+  double terrain_bias = 0.0;           // added to every risk-feature measurement, in units of its noise
+  double odometry_speed_error = 0.0;   // measured speed scaled by 1 + this
+  double odometry_turn_bias_rps = 0.0; // added to the measured turn rate
+  // Hidden hazards: lethal terrain the terrain sensor under-reports, its measured features
+  // scaled by 1 - underreport, inside each circle.
+  struct Hidden {
+    Vec2 center;
+    double radius_m = 0.0;
+    double underreport = 0.0;
+    bool operator==(const Hidden&) const = default;
+  };
+  std::vector<Hidden> hidden;
+  bool Any() const { return terrain_bias != 0.0 || odometry_speed_error != 0.0 || odometry_turn_bias_rps != 0.0 || !hidden.empty(); }
+  bool operator==(const SensorDisturbance&) const = default;
+};
+
 struct EpisodeState {
   std::uint64_t seed = 0;
   std::int64_t tick = 0;
@@ -73,6 +92,7 @@ struct EpisodeState {
   bool in_contact = false;
   bool alive = true;  // false once the robot has entered lethal terrain
   std::vector<Event> events;
+  SensorDisturbance disturbance;
 
   double time_s(const World& w) const { return static_cast<double>(tick) * w.params().dt_s(); }
 };

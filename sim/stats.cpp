@@ -67,6 +67,22 @@ double InverseRegularizedIncompleteBeta(double a, double b, double p) {
   return 0.5 * (lo + hi);
 }
 
+double NormalCdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
+
+double NormalQuantile(double p) {
+  if (!(p >= 0.0 && p <= 1.0)) throw std::invalid_argument("NormalQuantile: p must be in [0, 1]");
+  if (p == 0.0) return -std::numeric_limits<double>::infinity();
+  if (p == 1.0) return std::numeric_limits<double>::infinity();
+  if (p > 0.5) return -NormalQuantile(1.0 - p);
+  double lo = -40.0, hi = 0.0;  // Phi(-40) is below the smallest double
+  for (int i = 0; i < 200 && hi - lo > 0.0; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (mid == lo || mid == hi) break;
+    (NormalCdf(mid) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 double StudentTQuantile(double p, double df) {
   if (!(p > 0.0 && p < 1.0) || !(df > 0.0)) throw std::invalid_argument("t quantile: need 0 < p < 1 and df > 0");
   if (p == 0.5) return 0.0;

@@ -12,6 +12,11 @@ namespace mldm::sim {
 double RegularizedIncompleteBeta(double a, double b, double x);
 // The x with I_x(a, b) = p, by bisection refined to machine precision (monotone in x).
 double InverseRegularizedIncompleteBeta(double a, double b, double p);
+// The p-quantile of the standard normal distribution (0 < p < 1): Phi^-1(p), by bisection on Phi (erfc is accurate
+// in the lower tail; the upper tail by symmetry) to the last bit; -inf at 0 and +inf at 1.
+double NormalQuantile(double p);
+// Phi(z), the standard normal distribution function, as erfc(-z / sqrt 2) / 2.
+double NormalCdf(double z);
 // The p-quantile of Student's t distribution with df degrees of freedom (df > 0, 0 < p < 1).
 double StudentTQuantile(double p, double df);
 

@@ -4,12 +4,14 @@
 #include <cmath>
 #include <numbers>
 
+#include "sim/episode.h"
 #include "sim/fast_math.h"
 #include "sim/world.h"
 
 namespace mldm::sim {
 
-std::size_t TerrainBelief::Observe(const World& world, const Pose2& pose, std::span<const float> true_ranges, Rng& rng) {
+std::size_t TerrainBelief::Observe(const World& world, const Pose2& pose, std::span<const float> true_ranges, Rng& rng,
+                                   const SensorDisturbance* disturbance) {
   const TerrainSensorParams& p = world.params().terrain_sensor;
   const TerrainField& truth = world.terrain();
   const int n = static_cast<int>(true_ranges.size());
@@ -30,6 +32,20 @@ std::size_t TerrainBelief::Observe(const World& world, const Pose2& pose, std::s
       if (d > true_ranges[static_cast<std::size_t>(beam)]) continue;
       const double scale = 1.0 + d / p.noise_range_ref_m;
       const TerrainFeatures& f = truth.FeaturesAtCell(x, y);
+      if (disturbance) {
+        // The same draws as below, so a zero disturbance changes nothing.
+        double keep = 1.0;
+        if (truth.LethalCell(x, y))
+          for (const auto& h : disturbance->hidden)
+            if (Norm(c - h.center) <= h.radius_m) keep = std::min(keep, 1.0 - h.underreport);
+        const double b = disturbance->terrain_bias;
+        const double m_slope = keep * f.slope_rad + p.slope_noise_rad * scale * (rng.Normal() + b);
+        const double m_step = keep * f.step_m + p.step_noise_m * scale * (rng.Normal() + b);
+        const double m_rough = keep * f.roughness_m + p.roughness_noise_m * scale * (rng.Normal() + b);
+        Fuse(x, y, {m_slope, m_step, m_rough}, 1.0 / (scale * scale));
+        ++measured;
+        continue;
+      }
       const double m_slope = f.slope_rad + p.slope_noise_rad * scale * rng.Normal();
       const double m_step = f.step_m + p.step_noise_m * scale * rng.Normal();
       const double m_rough = f.roughness_m + p.roughness_noise_m * scale * rng.Normal();

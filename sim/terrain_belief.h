@@ -11,6 +11,10 @@
 #include "sim/scenario.h"
 
 namespace mldm::sim {
+struct SensorDisturbance;
+}
+
+namespace mldm::sim {
 
 class World;
 
@@ -32,8 +36,10 @@ class TerrainBelief {
       : grid_(terrain_grid), params_(params), cells_(grid_.nx, grid_.ny, {}) {}
 
   // Measures every terrain cell within range and in line of sight (given the noiseless scan
-  // taken at `pose`) and fuses the measurements. Returns the number of cells measured.
-  std::size_t Observe(const World& world, const Pose2& pose, std::span<const float> true_ranges, Rng& rng);
+  // taken at `pose`) and fuses the measurements. Returns the number of cells measured. A
+  // disturbance, when given, biases the measurements and under-reports hidden hazards.
+  std::size_t Observe(const World& world, const Pose2& pose, std::span<const float> true_ranges, Rng& rng,
+                      const SensorDisturbance* disturbance = nullptr);
 
   // Fuses one measurement of a cell's features with weight w (sim/terrain_belief.cpp).
   void Fuse(int ix, int iy, const TerrainFeatures& measured, double w);

@@ -26,8 +26,9 @@ add_executable(mldm_tests
   ast/solver_test.cpp
   ast/trace_test.cpp
   ast/walk1d_test.cpp
+  search/robot_system_test.cpp
 )
-target_link_libraries(mldm_tests PRIVATE mldm::planner mldm::ast GTest::gtest_main GTest::gmock)
+target_link_libraries(mldm_tests PRIVATE mldm::search GTest::gtest_main GTest::gmock)
 target_compile_definitions(mldm_tests PRIVATE MLDM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(mldm_tests DISCOVERY_TIMEOUT 60)
 

@@ -39,3 +39,15 @@ TEST(Stats, MeanIntervalIsMeanPlusMinusTSOverRootN) {
 
 }  // namespace
 }  // namespace mldm::sim
+
+TEST(Stats, NormalQuantilesMatchTables) {
+  // Standard table values.
+  EXPECT_NEAR(mldm::sim::NormalQuantile(0.975), 1.959963984540054, 1e-12);
+  EXPECT_NEAR(mldm::sim::NormalQuantile(0.995), 2.5758293035489004, 1e-12);
+  EXPECT_NEAR(mldm::sim::NormalQuantile(0.01), -2.3263478740408408, 1e-12);
+  EXPECT_NEAR(mldm::sim::NormalQuantile(1e-10), -6.361340902404056, 1e-10);
+  EXPECT_NEAR(mldm::sim::NormalQuantile(0.5), 0.0, 1e-15);
+  EXPECT_TRUE(std::isinf(mldm::sim::NormalQuantile(1.0)));
+  for (double p : {1e-6, 0.003, 0.2, 0.7, 0.999})
+    EXPECT_NEAR(mldm::sim::NormalCdf(mldm::sim::NormalQuantile(p)), p, 1e-14 + 1e-12 * p);
+}

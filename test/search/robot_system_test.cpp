@@ -1,0 +1,177 @@
+// The robot under stress (search/robot_system.h): a nominal model that changes nothing when
+// zeroed, exact snapshots, disturbances that reach the robot, and the failure events.
+#include "search/robot_system.h"
+
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "planner/episode_runner.h"
+#include "sim/input.h"
+#include "sim/rng.h"
+#include "sim/scenario.h"
+
+namespace mldm::search {
+namespace {
+
+// A 4 m wide corridor with a drop-off across it 10 m ahead of the robot: the only way on.
+const char* kDropOffCorridor = R"({
+  "format": "mldm-ast/scenario@1", "name": "drop-off-corridor",
+  "bounds": {"min": [0, 0], "max": [40, 4]},
+  "start": {"x": 3, "y": 2, "theta": 0},
+  "terrain": {"resolution_m": 0.5, "regions": [
+    {"box": {"min": [13, 0], "max": [15, 4]}, "lethal": true, "step_m": 2.0}]}
+})";
+
+sim::ScenarioSpec Inline(const char* text) { return sim::ParseScenario(sim::ParseJsonText(text, "inline.json"), "inline.json"); }
+
+RobotSystemConfig Zeroed() {
+  RobotSystemConfig c;
+  DisturbanceParams& d = c.disturbance;
+  d.terrain_bias_sigma = d.odometry_speed_sigma = d.odometry_turn_sigma = 0.0;
+  d.hidden_hazard_p = d.pose_jump_p = d.graph_drop_p = d.graph_delay_p = d.graph_spurious_p = 0.0;
+  return c;
+}
+
+// Every disturbance frequent, so that snapshots carry all of their state.
+RobotSystemConfig Stormy() {
+  RobotSystemConfig c;
+  DisturbanceParams& d = c.disturbance;
+  d.hidden_hazard_p = d.pose_jump_p = d.graph_drop_p = d.graph_delay_p = d.graph_spurious_p = 0.3;
+  d.graph_delay_s = 3.0;
+  return c;
+}
+
+struct Outcome {
+  std::vector<ast::StepResult> steps;
+  std::uint64_t fingerprint = 0;
+  std::uint64_t state = 0;
+};
+
+Outcome RunSteps(RobotSystem& sys, std::uint64_t seed, int n) {
+  Outcome o;
+  sim::Rng rng(seed);
+  for (int i = 0; i < n; ++i) {
+    o.steps.push_back(sys.Step(rng.NextU64()));
+    if (o.steps.back().done) break;
+  }
+  o.fingerprint = sys.TrajectoryFingerprint();
+  o.state = sim::Fingerprint(sys.episode());
+  return o;
+}
+
+void ExpectSame(const Outcome& a, const Outcome& b) {
+  ASSERT_EQ(a.steps.size(), b.steps.size());
+  for (std::size_t i = 0; i < a.steps.size(); ++i) {
+    EXPECT_EQ(a.steps[i].log_likelihood, b.steps[i].log_likelihood) << i;
+    EXPECT_EQ(a.steps[i].distance, b.steps[i].distance) << i;
+    EXPECT_EQ(a.steps[i].event, b.steps[i].event) << i;
+    EXPECT_EQ(a.steps[i].done, b.steps[i].done) << i;
+  }
+  EXPECT_EQ(a.fingerprint, b.fingerprint);
+  EXPECT_EQ(a.state, b.state);
+}
+
+TEST(RobotSystem, WithTheDisturbancesZeroedItIsTheNominalEpisode) {
+  const RobotSystemConfig config = Zeroed();
+  RobotSystem sys(sim::LoadScenario("maze"), config);
+  sys.Reset(5);
+  const Outcome o = RunSteps(sys, 99, 30);
+  ASSERT_EQ(o.steps.size(), 30u);
+  // Still a likelihood: 14 standard normals a step.
+  EXPECT_EQ(sys.Disturbances().size(), 14u);
+  for (const auto& s : o.steps) EXPECT_LT(s.log_likelihood, -14 * 0.9189);
+
+  const sim::World world(sim::LoadScenario("maze"), config.sim);
+  planner::Planner p(config.planner, world, 5);
+  const planner::EpisodeRun run = planner::RunEpisode(world, p, 5, 30.0, false);
+  EXPECT_EQ(sim::Fingerprint(run.final_state), o.state);
+}
+
+TEST(RobotSystem, RestoringASnapshotRepeatsTheFutureExactly) {
+  RobotSystem sys(sim::LoadScenario("cave"), Stormy());
+  sys.Reset(3);
+  RunSteps(sys, 1, 15);
+  const auto snapshot = sys.Save();
+  const Outcome first = RunSteps(sys, 2, 25);
+  sys.Restore(*snapshot);
+  const Outcome other = RunSteps(sys, 3, 10);  // a different future in between
+  EXPECT_NE(other.fingerprint, first.fingerprint);
+  sys.Restore(*snapshot);
+  ExpectSame(RunSteps(sys, 2, 25), first);
+  // And a second system given the same actions from Reset agrees with both.
+  RobotSystem again(sim::LoadScenario("cave"), Stormy());
+  again.Reset(3);
+  RunSteps(again, 1, 15);
+  ExpectSame(RunSteps(again, 2, 25), first);
+}
+
+TEST(RobotSystem, EachDisturbanceReachesTheRobot) {
+  RobotSystemConfig c = Zeroed();
+  c.disturbance.pose_jump_p = 1.0;
+  c.disturbance.pose_jump_sigma_m = 1.0;
+  c.disturbance.graph_drop_p = 1.0;
+  c.disturbance.graph_spurious_p = 1.0;
+  c.disturbance.hidden_hazard_p = 1.0;
+  RobotSystem sys(sim::LoadScenario("maze"), c);
+  sys.Reset(2);
+  sys.Step(123);
+  const auto& ep = sys.episode();
+  EXPECT_GT(sim::Norm(ep.estimated_pose.position() - ep.robot.pose.position()), 0.05);
+  EXPECT_EQ(ep.disturbance.hidden.size(), 1u);
+  RunSteps(sys, 4, 5);
+  EXPECT_GT(sys.planner().graph_disturbance().dropped(), 0);
+  EXPECT_GT(sys.planner().graph_disturbance().spurious_added(), 0);
+}
+
+TEST(RobotSystem, AHiddenDropOffIsDrivenIntoAndIsAHazard) {
+  RobotSystemConfig c = Zeroed();
+  c.stress.horizon_s = 90.0;
+  c.stress.stuck_window_s = 1000.0;  // the corridor's near end is soon covered: that would be stuck
+  {
+    // Seen as it is, the drop-off is never entered.
+    RobotSystem sys(Inline(kDropOffCorridor), c);
+    sys.Reset(1);
+    const Outcome o = RunSteps(sys, 7, 200);
+    EXPECT_FALSE(o.steps.back().event);
+    EXPECT_GT(o.steps.back().distance, 0.0);
+  }
+  c.disturbance.hidden_hazard_p = 0.5;
+  c.disturbance.hidden_radius_m = 50.0;
+  c.disturbance.hidden_underreport = 1.0;
+  RobotSystem sys(Inline(kDropOffCorridor), c);
+  sys.Reset(1);
+  const Outcome o = RunSteps(sys, 7, 200);
+  ASSERT_TRUE(o.steps.back().event);
+  EXPECT_EQ(sys.EventKinds()[static_cast<std::size_t>(o.steps.back().event_kind)], "hazard");
+  const EventInfo e = sys.Event();
+  EXPECT_EQ(e.kind, "hazard");
+  EXPECT_GE(e.x, 13.0);
+  EXPECT_LE(e.x, 15.5);
+  EXPECT_EQ(o.steps.back().distance, 0.0);
+}
+
+TEST(RobotSystem, NoNewCoverageForTheWindowIsStuck) {
+  // A window so short that a turn in place without new coverage fills it: a stuck failure,
+  // and the distance falls toward it step by step.
+  RobotSystemConfig c = Zeroed();
+  c.stress.stuck_window_s = 3.0;
+  c.stress.horizon_s = 300.0;
+  RobotSystem sys(sim::LoadScenario("maze"), c);
+  sys.Reset(4);
+  const Outcome o = RunSteps(sys, 5, 300);
+  ASSERT_TRUE(o.steps.back().event);
+  EXPECT_EQ(sys.Event().kind, "stuck");
+  EXPECT_GT(sys.Event().time_s, 3.0);
+  for (std::size_t i = 1; i < o.steps.size(); ++i) EXPECT_LE(o.steps[i].distance, o.steps[i - 1].distance);
+}
+
+TEST(RobotSystem, ABadPlannerKindIsAnInputError) {
+  RobotSystemConfig c;
+  c.planner.kind = "teleport";
+  EXPECT_THROW(RobotSystem(sim::LoadScenario("maze"), c), sim::InputError);
+}
+
+}  // namespace
+}  // namespace mldm::search
