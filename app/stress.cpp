@@ -388,16 +388,12 @@ int RenderCase(const std::string& path, const std::string& out, sim::RenderOptio
     chart.series.push_back({"failure", {c.event.time_s, c.event.time_s}, {0.0, c.event.x}, {}, {}});
     sim::WriteChart(chart, out);
   } else {
-#ifdef MLDM_ROBOT_SYSTEM_PENDING  // TEMPORARY until RobotSystem is implemented
-    throw sim::InputError(path, "system", "\"robot\"", "the robot system is not implemented yet");
-#else
     auto& robot = dynamic_cast<search::RobotSystem&>(*system);
     robot.StartRecording();
     ast::Replay(robot, c.trace);
     const sim::EpisodeLog log = robot.Log();
     options.title = (options.title.empty() ? name : options.title) + ": " + what;
     sim::Render(robot.world(), &log, out, options);
-#endif
   }
   std::printf("wrote %s\n", out.c_str());
   return 0;

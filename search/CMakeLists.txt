@@ -7,8 +7,6 @@ add_library(mldm_search
   system.cpp
   walk1d_system.cpp
 )
-# TEMPORARY: RobotSystem is declared but not implemented yet; robot cases say so.
-set_source_files_properties(robot_case.cpp PROPERTIES COMPILE_DEFINITIONS MLDM_ROBOT_SYSTEM_PENDING)
 add_library(mldm::search ALIAS mldm_search)
 target_link_libraries(mldm_search PUBLIC mldm::ast mldm::planner TBB::tbb)
 set_target_properties(mldm_search PROPERTIES EXPORT_NAME search POSITION_INDEPENDENT_CODE ON)

@@ -34,12 +34,7 @@ void ValidateRobotSpec(const SystemSpec& spec, const std::string& origin) {
 
 std::unique_ptr<System> MakeRobotSystem(const SystemSpec& spec, const std::string& origin) {
   const RobotSystemConfig config = RobotConfigFromSpec(spec, origin);
-#ifdef MLDM_ROBOT_SYSTEM_PENDING  // TEMPORARY until RobotSystem is implemented (search/robot_system.cpp)
-  (void)config;
-  throw sim::InputError(origin, "system", "\"robot\"", "the robot system is not implemented yet");
-#else
   return std::make_unique<RobotSystem>(sim::ScenarioFromSource(spec.scenario, origin + ": scenario"), config);
-#endif
 }
 
 }  // namespace mldm::search

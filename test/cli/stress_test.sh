@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# stress, replay and render on walk1d through the command line: a search writes its cases and
-# summary; every case replays (exit 0); the same seed writes the same files; a tampered case
-# does not replay (exit 1, with what differs); bad input exits 2 with one line and writes
-# nothing; Ctrl-C stops a search and still leaves whole, valid files (exit 130).
+# stress, replay and render through the command line, on walk1d and on the robot: a search
+# writes its cases and summary; every case replays (exit 0); the same seed writes the same
+# files; a tampered case does not replay (exit 1, with what differs); bad input exits 2 with one
+# line and writes nothing; Ctrl-C stops a search and still leaves whole, valid files (exit 130).
 set -u
 bin="$1"
 tmp=$(mktemp -d)
@@ -112,6 +112,23 @@ for c in "$tmp/int"/case-*.json; do
   [ -e "$c" ] || { bad "the interrupted search wrote no case"; break; }
   "$bin" replay "$c" >/dev/null 2>&1 && ok || bad "interrupted search's $c does not replay"
 done
+
+# The robot: a short MCTS search in a generated maze (short episodes, a short stuck window).
+"$bin" stress --scenario maze:3 --planner mldm --solver mcts --iterations 12 --seed 1 \
+  --set stress.horizon_s=30 --set stress.stuck_window_s=3 --out "$tmp/robot" --json >"$tmp/robot.json" 2>"$tmp/robot.err"
+rc=$?
+if [ "$rc" -eq 0 ] && [ -s "$tmp/robot/case-001-stuck.json" ]; then ok; else bad "robot stress: exit $rc"; cat "$tmp/robot.err"; ls "$tmp/robot"; fi
+for c in "$tmp/robot"/case-*.json; do
+  "$bin" replay "$c" >/dev/null 2>&1 && ok || bad "robot case $c does not replay"
+done
+awk 'f == 1 { sub(/"[0-9]+"/, "\"12345\""); f = 2 } /"actions": \[/ { f = 1 } { print }' "$tmp/robot/case-001-stuck.json" >"$tmp/robot-tampered.json"
+"$bin" replay "$tmp/robot-tampered.json" >"$tmp/rt.out" 2>&1
+rc=$?
+if [ "$rc" -eq 1 ] && grep -q "fingerprint: expected" "$tmp/rt.out"; then ok; else bad "tampered robot case: exit $rc"; cat "$tmp/rt.out"; fi
+"$bin" render "$tmp/robot/case-001-stuck.json" --out "$tmp/robot.png" >/dev/null 2>"$tmp/rr.err"
+if [ -s "$tmp/robot.png" ]; then ok; else bad "render of a robot case"; cat "$tmp/rr.err"; fi
+expect_error "stress: robot with a bad --set" "stress.horizon_s" -- stress --scenario maze --set stress.horizon_s=0 --out "$tmp/out"
+expect_error "stress: unknown scenario" "$tmp/none.json" -- stress --scenario "$tmp/none.json" --out "$tmp/out"
 
 # stress-compare: a chart and a table.
 "$bin" stress-compare --system walk1d --solvers mcts,random --seeds 1,2 --steps 2000 --out "$tmp/cmp.png" --table "$tmp/cmp.md" >/dev/null 2>&1

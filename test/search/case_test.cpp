@@ -1,7 +1,7 @@
-// Case files and replay on walk1d: the Walk1dSystem's fingerprint and event, a case's round
-// trip through its JSON and through a file, bad fields rejected with the field named, a case
-// replaying exactly, a tampered one reported with what differs, and the same search giving the
-// same cases.
+// Case files and replay: the Walk1dSystem's fingerprint and event, a case's round trip through
+// its JSON and through a file, bad fields rejected with the field named, a case replaying
+// exactly, a tampered one reported with what differs, and the same search giving the same
+// cases; on walk1d, and on the robot in a generated maze.
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -11,7 +11,10 @@
 
 #include "ast/solver.h"
 #include "search/case.h"
+#include "search/configuration.h"
+#include "search/robot_system.h"
 #include "search/walk1d_system.h"
+#include "sim/scenario.h"
 #include "sim/input.h"
 
 namespace mldm::search {
@@ -25,10 +28,11 @@ SystemSpec Walk1dSpec(const ast::Walk1dParams& params = {}) {
 }
 
 // The cases a search finds, as the stress command makes them.
-std::vector<Case> FindCases(const std::string& solver, std::uint64_t seed, const SystemSpec& spec = Walk1dSpec()) {
+std::vector<Case> FindCases(const std::string& solver, std::uint64_t seed, const SystemSpec& spec = Walk1dSpec(),
+                            const ast::Budget& budget = {0, 5000, 0.0}) {
   ast::SolverConfig config;
   config.seed = seed;
-  config.budget = {0, 5000, 0.0};
+  config.budget = budget;
   config.top_k = 5;
   std::unique_ptr<System> system = MakeSystem(spec, "test");
   const ast::SolverResult result = ast::MakeSolver(solver, config)->Solve(*system);
@@ -287,6 +291,79 @@ TEST(SolverMonitor, SeesEveryIterationAndStopsTheSearch) {
     EXPECT_EQ(r.stats.iterations, 25) << solver;
     EXPECT_EQ(calls, 26) << solver;
   }
+}
+
+// The robot in a generated maze (its scenario kept in the generator form), with short episodes
+// and a short stuck window so that a few MCTS iterations find failures.
+SystemSpec RobotSpec() {
+  Configuration config;
+  config.Load("", {"stress.horizon_s=30", "stress.stuck_window_s=3"});
+  SystemSpec spec;
+  spec.kind = "robot";
+  spec.scenario = sim::LoadScenario("maze:3").source;
+  spec.planner = config.planner.kind;
+  spec.configuration = config.registry.ToJson();
+  return spec;
+}
+
+std::vector<Case> FindRobotCases(std::uint64_t seed) { return FindCases("mcts", seed, RobotSpec(), {12, 0, 0.0}); }
+
+TEST(RobotCase, FoundCasesRoundTripReplayAndTheSameSearchFindsTheSame) {
+  const std::vector<Case> cases = FindRobotCases(1);
+  ASSERT_FALSE(cases.empty());
+  const std::vector<Case> again = FindRobotCases(1);
+  ASSERT_EQ(again.size(), cases.size());
+  for (std::size_t i = 0; i < cases.size(); ++i) EXPECT_EQ(CaseToJson(cases[i]).dump(), CaseToJson(again[i]).dump());
+
+  const Case& best = cases.front();
+  EXPECT_EQ(CaseToJson(best)["scenario"]["generator"]["family"], "maze");
+  EXPECT_GT(best.event.time_s, 0.0);
+  const Case back = ParseCase(CaseToJson(best), "robot.json");
+  ExpectSameCase(back, best);
+  EXPECT_EQ(back.system.scenario, best.system.scenario);
+  EXPECT_EQ(back.system.planner, "mldm");
+  std::unique_ptr<System> system = MakeCaseSystem(back, "robot.json");
+  EXPECT_EQ(system->Kind(), "robot");
+  const ReplayReport r = ReplayCase(*system, back);
+  EXPECT_TRUE(r.Reproduced()) << (r.differences.empty() ? "" : r.differences.front());
+
+  // One action changed: not reproduced, and the fingerprint says so.
+  Case tampered = back;
+  tampered.trace.actions[tampered.trace.actions.size() / 2] ^= 1;
+  const ReplayReport t = ReplayCase(*system, tampered);
+  EXPECT_FALSE(t.Reproduced());
+  EXPECT_NE(t.fingerprint, back.fingerprint);
+}
+
+TEST(RobotCase, BadRobotFieldsAreRejected) {
+  Case c;
+  c.system = RobotSpec();
+  c.trace.actions = {1, 2};
+  c.trace.log_likelihoods = {-1.0, -2.0};
+  c.trace.log_likelihood = -3.0;
+  c.trace.event = true;
+  c.trace.event_kind = "collision";
+  c.event = {true, "collision", 2.0, 1.0, 1.0};
+  const nlohmann::json good = CaseToJson(c);
+  EXPECT_NO_THROW(ParseCase(good, "robot.json"));
+  const std::vector<std::pair<std::string, nlohmann::json>> bads = {
+      {"/planner", "rrt"},
+      {"/planner", "hcp"},  // the configuration says mldm
+      {"/scenario/generator/family", "volcano"},
+      {"/configuration/stress/horizon_s", -1.0},
+      {"/configuration/planner/mldm/j_mux", 3},
+  };
+  for (const auto& [pointer, value] : bads) {
+    nlohmann::json doc = good;
+    doc[nlohmann::json::json_pointer(pointer)] = value;
+    EXPECT_THROW(ParseCase(doc, "robot.json"), sim::InputError) << pointer;
+  }
+  nlohmann::json doc = good;
+  doc.erase("scenario");
+  EXPECT_THROW(ParseCase(doc, "robot.json"), sim::InputError);
+  doc = good;
+  doc["outcome"]["event"] = "crossing";
+  EXPECT_THROW(MakeCaseSystem(ParseCase(doc, "robot.json"), "robot.json"), sim::InputError);
 }
 
 }  // namespace
