@@ -9,6 +9,8 @@
 
 #include "ast/mcts.h"
 #include "ast/walk1d.h"
+#include "search/robot_system.h"
+#include "sim/scenario.h"
 
 namespace {
 
@@ -135,5 +137,36 @@ void BM_MctsSearchMemory(benchmark::State& state) {
   state.SetLabel(state.range(1) ? "horizon 100, no failure" : "threshold 10, horizon 30");
 }
 BENCHMARK(BM_MctsSearchMemory)->Args({100000, 0})->Args({10000, 1})->Args({50000, 1})->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The same on the robot: MLDM on the cave (seed 1), one AST step a simulated second with the
+// nominal disturbance model, episodes of depth + 5 steps, so that every timed iteration
+// descends a chain of range(0) nodes, loads the deepest one's state (restoring its snapshot, or
+// with the cap at 0 replaying the chain from the root), rolls out 5 steps and backs up. Building
+// the chain takes about depth^2 / 2 steps, so these run a fixed number of iterations. Also
+// reported: the growth of the resident set while the chain was built, per stored snapshot.
+void BM_RobotMctsIterationAtDepth(benchmark::State& state) {
+  const int depth = static_cast<int>(state.range(0));
+  search::RobotSystemConfig rc;
+  rc.stress.horizon_s = depth + 5.0;
+  search::RobotSystem robot(sim::LoadScenario("cave"), rc);
+  ast::SolverConfig config;
+  config.mcts.k = 1.0;
+  config.mcts.alpha = 0.0;
+  config.mcts.max_depth = depth;
+  config.mcts.max_snapshots = state.range(1) ? 1000000 : 0;
+  ast::Mcts mcts(robot, config);
+  const double before = RssMb();
+  for (int i = 0; i < depth; ++i) mcts.Iterate();  // the chain
+  const double growth = RssMb() - before;
+  std::int64_t snapshots = 0;
+  for (const auto& n : mcts.nodes()) snapshots += n.snapshot ? 1 : 0;
+  for (auto _ : state) mcts.Iterate();
+  state.SetItemsProcessed(state.iterations());
+  if (state.range(1) && snapshots > 1) state.counters["kb_per_snapshot"] = growth * 1024.0 / static_cast<double>(snapshots - 1);
+  state.counters["chain_depth"] = mcts.nodes().back().depth;
+  state.SetLabel(state.range(1) ? "snapshots" : "replay from the root");
+}
+BENCHMARK(BM_RobotMctsIterationAtDepth)->Args({10, 1})->Args({50, 1})->Args({100, 1})->Iterations(30)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RobotMctsIterationAtDepth)->Args({10, 0})->Args({50, 0})->Args({100, 0})->Iterations(5)->Unit(benchmark::kMillisecond);
 
 }  // namespace
