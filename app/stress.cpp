@@ -144,12 +144,10 @@ class ProgressReport {
 
   // The solver's monitor: reports now and then, and says whether to go on.
   bool operator()(const ast::Stats& s) {
-    if ((++calls_ & 63) == 0 || s.iterations < 64) {
-      const auto now = std::chrono::steady_clock::now();
-      if (std::chrono::duration<double>(now - last_).count() >= (tty_ ? 0.2 : 10.0)) {
-        last_ = now;
-        Print(s, false);
-      }
+    const auto now = std::chrono::steady_clock::now();  // some 20 ns: little beside an iteration
+    if (std::chrono::duration<double>(now - last_).count() >= (tty_ ? 0.2 : 10.0)) {
+      last_ = now;
+      Print(s, false);
     }
     return !g_interrupted.load(std::memory_order_relaxed);
   }
@@ -180,7 +178,6 @@ class ProgressReport {
   ast::Budget budget_;
   bool tty_;
   std::chrono::steady_clock::time_point start_, last_;
-  std::uint64_t calls_ = 0;
 };
 
 std::string FileSafe(std::string s) {
