@@ -134,5 +134,9 @@ expect_error "stress: unknown scenario" "$tmp/none.json" -- stress --scenario "$
 "$bin" stress-compare --system walk1d --solvers mcts,random --seeds 1,2 --steps 2000 --out "$tmp/cmp.png" --table "$tmp/cmp.md" >/dev/null 2>&1
 if [ -s "$tmp/cmp.png" ] && grep -q '^| mcts |' "$tmp/cmp.md" && grep -q '^| random |' "$tmp/cmp.md"; then ok; else bad "stress-compare"; fi
 
+for sub in stress replay stress-compare; do
+  "$bin" $sub --help >/dev/null 2>&1 && ok || bad "$sub --help"
+done
+
 echo "$passed passed, $fail failed"
 [ "$fail" -eq 0 ]
