@@ -2,6 +2,7 @@
 # files, and (issues 5 and 6) searches and estimators.
 add_library(mldm_search
   case.cpp
+  regression.cpp
   robot_case.cpp
   robot_system.cpp
   system.cpp

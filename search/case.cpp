@@ -112,6 +112,7 @@ nlohmann::json CaseToJson(const Case& c) {
     doc["scenario"] = c.system.scenario;
     doc["planner"] = c.system.planner;
   }
+  if (!c.expect.empty()) doc["regression"] = {{"expect", c.expect}};
   if (!c.trace.proposals.empty()) {
     nlohmann::json& proposals = doc["proposals"] = nlohmann::json::array();
     for (const auto& p : c.trace.proposals) proposals.push_back(ProposalJson(p));
@@ -128,7 +129,7 @@ Case ParseCase(const nlohmann::json& doc, const std::string& file) {
   const sim::JsonNode root(doc, file);
   root.RequireObject();
   root.AllowOnly({"format", "system", "scenario", "planner", "configuration", "found_by", "reset_seed", "actions",
-                  "proposals", "outcome", "fingerprint"});
+                  "proposals", "outcome", "fingerprint", "regression"});
   if (root.At("format").String() != kCaseFormat)
     root.At("format").Fail(std::string("expected \"") + kCaseFormat + "\"");
   Case c;
@@ -227,6 +228,15 @@ Case ParseCase(const nlohmann::json& doc, const std::string& file) {
   if (fp.size() != 16 || !std::all_of(fp.begin(), fp.end(), [](char ch) { return std::isxdigit(static_cast<unsigned char>(ch)); }))
     fingerprint.Fail("expected 16 hex digits");
   c.fingerprint = std::stoull(fp, nullptr, 16);
+
+  if (root.Has("regression")) {
+    const sim::JsonNode regression = root.At("regression");
+    regression.RequireObject();
+    regression.AllowOnly({"expect"});
+    const sim::JsonNode expect = regression.At("expect");
+    c.expect = expect.String();
+    if (c.expect != "failure" && c.expect != "pass") expect.Fail("expected \"failure\" or \"pass\"");
+  }
   return c;
 }
 

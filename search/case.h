@@ -58,6 +58,9 @@ struct Case {
   ast::Trace trace;
   EventInfo event;  // kind, time and place of the failure, in the system's terms
   std::uint64_t fingerprint = 0;
+  // A case of the regression suite (search/regression.h) says what its replay must give:
+  // "failure" (it reproduces exactly) or "pass" (it no longer fails); empty for other cases.
+  std::string expect;
 };
 
 // The case's JSON document (seeds as decimal strings: JSON numbers lose precision above 2^53).
