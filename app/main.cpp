@@ -1,8 +1,10 @@
 // mldm-ast: the command line. Subcommands: explore (run one episode), render (draw a scenario,
 // an episode or a case), scenario (describe or export a scenario), evaluate (the planner
 // comparison), config, stress (search for failures, write cases), replay (check a case),
-// stress-compare (the solvers' progress over seeds). Bad input: one line, exit 2.
+// stress-compare (the solvers' progress over seeds), regress (the regression suite of cases).
+// Bad input: one line, exit 2.
 #include <chrono>
+#include <functional>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -23,6 +25,7 @@
 #include "search/configuration.h"
 #include "app/evaluate.h"
 #include "app/stress.h"
+#include "app/regress.h"
 
 namespace {
 
@@ -263,6 +266,9 @@ int main(int argc, char** argv) {
   compare->add_option("--table", cmp.table, "Also write the Markdown table here");
   compare->add_flag("--json", cmp.json, "Print one JSON object");
 
+  CLI::App* regress = nullptr;
+  const std::function<int()> run_regress = AddRegressCommand(app, regress);
+
   bool c_markdown = false;
   auto* config_cmd = app.add_subcommand("config", "Print every parameter with its default: a configuration file to start from");
   config_cmd->add_flag("--markdown", c_markdown, "Print the parameter table of docs/CONFIG.md instead");
@@ -288,6 +294,7 @@ int main(int argc, char** argv) {
     if (stress->parsed()) return Stress(st);
     if (replay->parsed()) return ReplayCaseCommand(rp_case, rp_json);
     if (compare->parsed()) return StressCompare(cmp);
+    if (regress->parsed()) return run_regress();
     if (render->parsed()) return Render(r_scenario, r_log, r_out, r_title, r_region, r_at);
     if (scenario->parsed()) return Scenario(s_scenario, s_out, s_json);
     if (config_cmd->parsed()) {

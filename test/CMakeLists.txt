@@ -27,6 +27,7 @@ add_executable(mldm_tests
   ast/trace_test.cpp
   ast/walk1d_test.cpp
   search/case_test.cpp
+  search/regression_test.cpp
   search/robot_system_test.cpp
 )
 target_link_libraries(mldm_tests PRIVATE mldm::search GTest::gtest_main GTest::gmock)
@@ -37,7 +38,22 @@ add_test(NAME cli.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inp
 add_test(NAME cli.docs_config COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/docs_config_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.evaluate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/evaluate_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.stress COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stress_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.regress COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/regress_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.explore_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/explore_render_test.sh $<TARGET_FILE:mldm-ast>)
+
+# The regression suite: one test per case file in results/regression/ (docs/REGRESSION.md),
+# labelled `regression` (`ctest -L regression` runs them alone). CONFIGURE_DEPENDS: a case added
+# with `mldm-ast regress add` is picked up at the next build, without re-running cmake by hand.
+file(GLOB regression_cases CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/results/regression/*.json)
+set(regression_tests)
+foreach(case_file IN LISTS regression_cases)
+  get_filename_component(case_name ${case_file} NAME_WE)
+  add_test(NAME regression.${case_name} COMMAND $<TARGET_FILE:mldm-ast> regress check ${case_file})
+  list(APPEND regression_tests regression.${case_name})
+endforeach()
+if(regression_tests)
+  set_tests_properties(${regression_tests} PROPERTIES LABELS regression TIMEOUT 60)
+endif()
 
 # A sanitized build installs sanitized libraries: the example must link the runtime too.
 if(MLDM_SANITIZE)
@@ -50,6 +66,6 @@ add_test(NAME install.custom_simulation
 if(MLDM_SANITIZE)
   # Applies to the tests discovered above at ctest time, and to the command-line tests.
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/sanitizer_env.cmake)
-  set_tests_properties(cli.bad_input cli.explore_render cli.docs_config install.custom_simulation PROPERTIES
+  set_tests_properties(cli.bad_input cli.explore_render cli.docs_config cli.regress install.custom_simulation ${regression_tests} PROPERTIES
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 endif()
