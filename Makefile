@@ -28,13 +28,17 @@ configure: deps
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
-# The main job on built-in defaults: explore the maze with the MLDM planner for 20 simulated
-# minutes and draw it (until the stress tester exists).
+# The main job on built-in defaults: a short MCTS stress test of the MLDM planner on the cave
+# (400 iterations, a few minutes), its cases written to $(RUN_OUT) and the most likely one drawn.
+RUN_ITERATIONS ?= 400
 run: build
 	@mkdir -p $(RUN_OUT)
-	$(BUILD)/app/mldm-ast explore --scenario maze --seed 1 --minutes 20 --log $(RUN_OUT)/maze.log.jsonl
-	$(BUILD)/app/mldm-ast render --log $(RUN_OUT)/maze.log.jsonl --out $(RUN_OUT)/maze.png
-	@echo "episode log: $(RUN_OUT)/maze.log.jsonl   picture: $(RUN_OUT)/maze.png"
+	$(BUILD)/app/mldm-ast stress --scenario cave --planner mldm --solver mcts --iterations $(RUN_ITERATIONS) --seed 1 --out $(RUN_OUT)
+	@best=$$(ls $(RUN_OUT)/case-001-*.json 2>/dev/null | head -1); \
+	if [ -n "$$best" ]; then \
+	  $(BUILD)/app/mldm-ast render "$$best" --out $(RUN_OUT)/case-001.png && \
+	  echo "cases: $(RUN_OUT)/case-*.json (replay one: $(BUILD)/app/mldm-ast replay $$best)   picture of the most likely: $(RUN_OUT)/case-001.png"; \
+	else echo "no failure found in $(RUN_ITERATIONS) iterations; summary: $(RUN_OUT)/summary.json"; fi
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

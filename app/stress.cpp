@@ -392,7 +392,7 @@ int RenderCase(const std::string& path, const std::string& out, sim::RenderOptio
     robot.StartRecording();
     ast::Replay(robot, c.trace);
     const sim::EpisodeLog log = robot.Log();
-    options.title = (options.title.empty() ? name : options.title) + ": " + what;
+    if (options.title.empty()) options.title = name + ": " + what;  // a title given is used as it is
     sim::Render(robot.world(), &log, out, options);
   }
   std::printf("wrote %s\n", out.c_str());
