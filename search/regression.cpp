@@ -86,12 +86,12 @@ ExpectationCheck CheckExpectation(System& system, const Case& c) {
     check.holds = !r.trace.event;
     check.now = replayed;
     if (check.holds)
-      check.reason = "passes: " + replayed + " (the case recorded " + recorded + ")";
+      check.reason = "passes: " + replayed + "; the case recorded " + recorded;
     else if (r.trace.event_kind == c.trace.event_kind)
       check.reason = std::string("expected no failure, but it still fails: ") + replayed +
                      (r.Reproduced() ? ", exactly as recorded" : "");
     else
-      check.reason = "expected no failure, but it fails another way: " + replayed + " (the case recorded " + recorded + ")";
+      check.reason = "expected no failure, but it fails another way: " + replayed + "; the case recorded " + recorded;
   }
   return check;
 }
