@@ -1,2 +1,2 @@
-add_executable(mldm-ast main.cpp evaluate.cpp stress.cpp)
+add_executable(mldm-ast main.cpp estimate.cpp evaluate.cpp stress.cpp)
 target_link_libraries(mldm-ast PRIVATE mldm::search CLI11::CLI11 TBB::tbb)

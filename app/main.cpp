@@ -21,6 +21,7 @@
 #include "sim/render.h"
 #include "sim/world.h"
 #include "search/configuration.h"
+#include "app/estimate.h"
 #include "app/evaluate.h"
 #include "app/stress.h"
 
@@ -263,6 +264,39 @@ int main(int argc, char** argv) {
   compare->add_option("--table", cmp.table, "Also write the Markdown table here");
   compare->add_flag("--json", cmp.json, "Print one JSON object");
 
+  EstimateArgs es;
+  auto* estimate = app.add_subcommand("estimate", "Estimate the probability of failure under the nominal disturbances, with a 95% interval");
+  add_system(estimate, es);
+  estimate->add_option("--method", es.method, "mc | is | ams")->check(CLI::IsMember({"mc", "is", "ams"}))->capture_default_str();
+  estimate->add_option("--budget", es.budget, "Simulator steps to spend")->capture_default_str();
+  estimate->add_option("--seed", es.seed, "The estimator's seed")->check(CLI::NonNegativeNumber)->capture_default_str();
+  estimate->add_option("--reset-seed", es.reset_seed, "The system's seed (its own noise)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  estimate->add_option("--threads", es.threads, "Worker threads (0: all cores; the result does not depend on it)")->capture_default_str();
+  estimate->add_option("--particles", es.particles, "ams: particles per splitting run")->capture_default_str();
+  estimate->add_option("--population", es.population, "is: episodes per cross-entropy iteration")->capture_default_str();
+  estimate->add_option("--repeat", es.repeat, "Run this many estimates (seeds seed, seed + 1, ...): relative RMSE and coverage");
+  estimate->add_flag("--exact", es.exact, "walk1d: compare with the exact probability");
+  estimate->add_flag("--json", es.json, "Print one JSON object");
+
+  CompareConfigsArgs cc;
+  auto* compare_cfg = app.add_subcommand("compare", "Estimate P(failure) for several configurations with the same budget: table and bar chart");
+  compare_cfg->add_option("configs", cc.configs, "Configuration files (mldm-ast/config@1), or key=value,key=value")->required();
+  compare_cfg->add_option("--system", cc.system, "walk1d, or robot (the default)")->check(CLI::IsMember({"walk1d", "robot"}));
+  compare_cfg->add_option("--scenario", cc.scenario, "subway | maze | cave | NAME:SEED | path");
+  compare_cfg->add_option("--planner", cc.planner, "mldm | hcp | nbv | hfe (a configuration may set planner.kind instead)")
+      ->check(CLI::IsMember({"mldm", "hcp", "nbv", "hfe"}));
+  compare_cfg->add_option("--set", cc.sets, "key=value for every configuration (repeatable), before its own");
+  compare_cfg->add_option("--method", cc.method, "mc | is | ams")->check(CLI::IsMember({"mc", "is", "ams"}))->capture_default_str();
+  compare_cfg->add_option("--budget", cc.budget, "Simulator steps per configuration")->capture_default_str();
+  compare_cfg->add_option("--seed", cc.seed, "The estimator's seed")->check(CLI::NonNegativeNumber)->capture_default_str();
+  compare_cfg->add_option("--reset-seed", cc.reset_seed, "The system's seed")->check(CLI::NonNegativeNumber)->capture_default_str();
+  compare_cfg->add_option("--threads", cc.threads, "Worker threads (0: all cores)")->capture_default_str();
+  compare_cfg->add_option("--particles", cc.particles, "ams: particles per run")->capture_default_str();
+  compare_cfg->add_option("--population", cc.population, "is: cross-entropy population")->capture_default_str();
+  compare_cfg->add_option("--out,-o", cc.out, "The bar chart (.png or .svg)")->required();
+  compare_cfg->add_option("--table", cc.table, "Also write the Markdown table here");
+  compare_cfg->add_flag("--json", cc.json, "Print one JSON object");
+
   bool c_markdown = false;
   auto* config_cmd = app.add_subcommand("config", "Print every parameter with its default: a configuration file to start from");
   config_cmd->add_flag("--markdown", c_markdown, "Print the parameter table of docs/CONFIG.md instead");
@@ -288,6 +322,8 @@ int main(int argc, char** argv) {
     if (stress->parsed()) return Stress(st);
     if (replay->parsed()) return ReplayCaseCommand(rp_case, rp_json);
     if (compare->parsed()) return StressCompare(cmp);
+    if (estimate->parsed()) return EstimateCommand(es);
+    if (compare_cfg->parsed()) return CompareCommand(cc);
     if (render->parsed()) return Render(r_scenario, r_log, r_out, r_title, r_region, r_at);
     if (scenario->parsed()) return Scenario(s_scenario, s_out, s_json);
     if (config_cmd->parsed()) {

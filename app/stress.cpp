@@ -199,6 +199,12 @@ void CheckBudgetArgs(const StressArgs& a) {
 
 }  // namespace
 
+search::SystemSpec SystemSpecOf(const SystemArgs& args, std::string* label) {
+  Setup s = MakeSetup(args);
+  if (label) *label = s.label;
+  return s.spec;
+}
+
 int Stress(const StressArgs& a) {
   CheckBudgetArgs(a);
   if (a.out.empty()) throw sim::InputError("--out", "", "", "give an output directory");

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "search/case.h"
 #include "sim/render.h"
 
 namespace mldm {
@@ -34,6 +35,10 @@ struct StressArgs : SystemArgs {
 };
 
 int Stress(const StressArgs& args);
+
+// The system the command line names (its configuration loaded and checked), as case files keep
+// it; `label` gets e.g. "cave, mldm" or "walk1d". Solver keys (ast.*) are accepted and ignored.
+search::SystemSpec SystemSpecOf(const SystemArgs& args, std::string* label = nullptr);
 
 // Exit 0 when the case reproduces, 1 when it does not (with what differs), 2 on a bad case.
 int ReplayCaseCommand(const std::string& path, bool json);

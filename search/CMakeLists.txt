@@ -1,6 +1,7 @@
 # Campaigns on top of ast/: the robot under stress (the bridge between planner/ and ast/), case
 # files, and (issues 5 and 6) searches and estimators.
 add_library(mldm_search
+  estimate.cpp
   case.cpp
   robot_case.cpp
   robot_system.cpp

@@ -27,6 +27,7 @@ add_executable(mldm_tests
   ast/trace_test.cpp
   ast/walk1d_test.cpp
   search/case_test.cpp
+  search/estimate_test.cpp
   search/robot_system_test.cpp
 )
 target_link_libraries(mldm_tests PRIVATE mldm::search GTest::gtest_main GTest::gmock)

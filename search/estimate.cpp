@@ -1,0 +1,676 @@
+#include "search/estimate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <numeric>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <tbb/enumerable_thread_specific.h>
+
+#include "ast/disturbance.h"
+#include "sim/input.h"
+#include "sim/rng.h"
+#include "sim/stats.h"
+
+namespace mldm::search {
+
+void EstimateConfig::Validate() const {
+  auto bad = [](const std::string& field, const std::string& value, const std::string& why) {
+    throw sim::InputError("estimate", field, value, why);
+  };
+  if (method != "mc" && method != "is" && method != "ams") bad("method", method, "expected mc, is or ams");
+  if (budget_steps < 1) bad("budget", std::to_string(budget_steps), "must be at least 1 simulator step");
+  if (threads < 0) bad("threads", std::to_string(threads), "must be >= 0");
+  if (max_steps < 1) bad("max_steps", std::to_string(max_steps), "must be >= 1");
+  if (!(level > 0.0 && level < 1.0)) bad("level", std::to_string(level), "must be in (0, 1)");
+  if (ce_population < 2) bad("ce_population", std::to_string(ce_population), "must be >= 2");
+  if (!(ce_elite > 0.0 && ce_elite < 1.0)) bad("ce_elite", std::to_string(ce_elite), "must be in (0, 1)");
+  if (ce_iterations < 1) bad("ce_iterations", std::to_string(ce_iterations), "must be >= 1");
+  if (!(ce_budget_share > 0.0 && ce_budget_share < 1.0)) bad("ce_budget_share", std::to_string(ce_budget_share), "must be in (0, 1)");
+  if (mixture < 1) bad("mixture", std::to_string(mixture), "must be >= 1");
+  if (!(defensive >= 0.0 && defensive < 1.0)) bad("defensive", std::to_string(defensive), "must be in [0, 1)");
+  if (!(min_stddev > 0.0)) bad("min_stddev", std::to_string(min_stddev), "must be > 0");
+  if (ams_particles < 2) bad("ams_particles", std::to_string(ams_particles), "must be >= 2");
+  if (ams_snapshot_every < 1) bad("ams_snapshot_every", std::to_string(ams_snapshot_every), "must be >= 1");
+  if (ams_max_iterations < 1) bad("ams_max_iterations", std::to_string(ams_max_iterations), "must be >= 1");
+}
+
+BinomialInterval ClopperPearson(std::int64_t k, std::int64_t n, double level) {
+  BinomialInterval r;
+  if (n <= 0) return r;
+  const double a = 1.0 - level;
+  const double dn = static_cast<double>(n), dk = static_cast<double>(k);
+  if (k == 0) {
+    r.lo = 0.0;
+    r.hi = 1.0 - std::pow(a, 1.0 / dn);  // one-sided: no failure seen
+    return r;
+  }
+  r.lo = sim::InverseRegularizedIncompleteBeta(dk, dn - dk + 1.0, a / 2.0);
+  r.hi = k == n ? 1.0 : sim::InverseRegularizedIncompleteBeta(dk + 1.0, dn - dk, 1.0 - a / 2.0);
+  return r;
+}
+
+double Walk1dExactFailureProbability(double start, double threshold, int horizon, double sigma, int cells_per_sigma) {
+  if (std::fabs(start) >= threshold) return 1.0;
+  const double h = sigma / cells_per_sigma;
+  const int n = static_cast<int>(std::ceil(2.0 * threshold / h));
+  const double hh = 2.0 * threshold / n;  // cells tile (-threshold, threshold) exactly
+  auto x = [&](int k) { return -threshold + (k + 0.5) * hh; };
+  auto phi = [&](double d) { return std::exp(-0.5 * d * d / (sigma * sigma)) / (sigma * std::sqrt(2.0 * std::numbers::pi)); };
+  // After the first step: the step's density itself, where the walk is still inside.
+  std::vector<double> f(static_cast<std::size_t>(n)), g(f.size());
+  for (int k = 0; k < n; ++k) f[static_cast<std::size_t>(k)] = phi(x(k) - start);
+  const int reach = std::min(n, static_cast<int>(std::ceil(9.0 * sigma / hh)));
+  std::vector<double> kernel(static_cast<std::size_t>(reach) + 1);
+  for (int d = 0; d <= reach; ++d) kernel[static_cast<std::size_t>(d)] = phi(d * hh) * hh;
+  for (int t = 2; t <= horizon; ++t) {
+    for (int k = 0; k < n; ++k) {
+      double s = 0.0;
+      const int lo = std::max(0, k - reach), hi = std::min(n - 1, k + reach);
+      for (int m = lo; m <= hi; ++m) s += f[static_cast<std::size_t>(m)] * kernel[static_cast<std::size_t>(std::abs(k - m))];
+      g[static_cast<std::size_t>(k)] = s;
+    }
+    f.swap(g);
+  }
+  double survive = 0.0;
+  for (double v : f) survive += v * hh;
+  return std::clamp(1.0 - survive, 0.0, 1.0);
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// One simulation per worker thread, reset once; episodes start from its snapshot.
+class Workers {
+ public:
+  Workers(const SimulationFactory& factory, std::uint64_t reset_seed)
+      : local_([&factory, reset_seed] {
+          Worker w;
+          w.sim = factory();
+          w.sim->Reset(reset_seed);
+          w.root = w.sim->Save();
+          return w;
+        }) {}
+  struct Worker {
+    std::unique_ptr<ast::Simulation> sim;
+    std::shared_ptr<const ast::SimState> root;
+  };
+  Worker& Local() { return local_.local(); }
+
+ private:
+  tbb::enumerable_thread_specific<Worker> local_;
+};
+
+// A Gaussian mixture proposal shared by every step: component j draws dimension i of each step
+// from N(mean[j][i], stddev[j][i]^2); a component without a proposal is the nominal.
+struct Mixture {
+  std::vector<double> weight;
+  std::vector<std::optional<ast::Proposal>> component;
+};
+
+struct Episode {
+  bool failed = false;
+  int kind = 0;
+  std::int64_t steps = 0;
+  double log_w = 0.0;   // log p - log q(mixture)
+  double score = 0.0;   // -distance at the end (0 at a failure)
+  std::vector<double> sum, sum_sq;  // per dimension, over the steps
+};
+
+double LogSumExp(const std::vector<double>& v) {
+  double m = -kInf;
+  for (double x : v) m = std::max(m, x);
+  if (!std::isfinite(m)) return m;
+  double s = 0.0;
+  for (double x : v) s += std::exp(x - m);
+  return m + std::log(s);
+}
+
+Episode RunEpisode(Workers::Worker& w, std::uint64_t seed, const Mixture* mixture, int max_steps,
+                   const std::vector<ast::Disturbance>& nominal) {
+  ast::Simulation& sim = *w.sim;
+  sim.Restore(*w.root);
+  sim::Rng rng(seed);
+  Episode e;
+  const std::size_t dims = nominal.size();
+  int comp = -1;
+  std::vector<double> log_q;
+  std::vector<double> log_weight;
+  if (mixture) {
+    e.sum.assign(dims, 0.0);
+    e.sum_sq.assign(dims, 0.0);
+    const double u = rng.Uniform();
+    double acc = 0.0;
+    comp = static_cast<int>(mixture->weight.size()) - 1;
+    for (std::size_t j = 0; j < mixture->weight.size(); ++j) {
+      acc += mixture->weight[j];
+      if (u < acc) {
+        comp = static_cast<int>(j);
+        break;
+      }
+    }
+    log_q.assign(mixture->weight.size(), 0.0);
+    for (std::size_t j = 0; j < mixture->weight.size(); ++j) log_weight.push_back(std::log(mixture->weight[j]));
+  }
+  double log_p = 0.0;
+  for (int t = 0; t < max_steps; ++t) {
+    const std::uint64_t a = rng.NextU64();
+    ast::StepResult r;
+    if (mixture && mixture->component[static_cast<std::size_t>(comp)]) r = sim.StepUnder(a, *mixture->component[static_cast<std::size_t>(comp)]);
+    else r = sim.Step(a);
+    ++e.steps;
+    log_p += r.log_likelihood;
+    if (mixture) {
+      const std::span<const double> x = sim.LastDisturbance();
+      for (std::size_t i = 0; i < dims; ++i) {
+        e.sum[i] += x[i];
+        e.sum_sq[i] += x[i] * x[i];
+      }
+      for (std::size_t j = 0; j < mixture->component.size(); ++j) {
+        const auto& q = mixture->component[j];
+        double l = 0.0;
+        if (q) {
+          for (std::size_t i = 0; i < dims; ++i) l += ast::NormalLogDensity(x[i], q->mean[i], q->stddev[i]);
+        } else {
+          l = r.log_likelihood;
+        }
+        log_q[j] += l;
+      }
+    }
+    if (r.event) {
+      e.failed = true;
+      e.kind = r.event_kind;
+    }
+    if (r.event || r.done) {
+      e.score = -r.distance;
+      break;
+    }
+    e.score = -r.distance;
+  }
+  if (e.failed) e.score = 0.0;
+  if (mixture) {
+    std::vector<double> terms(log_q.size());
+    for (std::size_t j = 0; j < log_q.size(); ++j) terms[j] = log_weight[j] + log_q[j];
+    e.log_w = log_p - LogSumExp(terms);
+  }
+  return e;
+}
+
+// Runs episodes first, first + 1, ... in parallel batches, in index order, until the budget of
+// steps is reached (the episode that reaches it is the last one counted): the same episodes
+// whatever the thread count.
+template <typename Run>
+std::vector<Episode> RunToBudget(tbb::task_arena& arena, Run run, std::int64_t budget, std::int64_t max_episodes,
+                                 std::int64_t first = 0) {
+  std::vector<Episode> out;
+  std::int64_t steps = 0;
+  const std::int64_t batch = std::max<std::int64_t>(16, 4 * arena.max_concurrency());
+  for (std::int64_t i = first; steps < budget && static_cast<std::int64_t>(out.size()) < max_episodes; i += batch) {
+    const std::int64_t n = std::min(batch, max_episodes - static_cast<std::int64_t>(out.size()));
+    std::vector<Episode> eps(static_cast<std::size_t>(n));
+    arena.execute([&] {
+      tbb::parallel_for(std::int64_t{0}, n, [&](std::int64_t j) { eps[static_cast<std::size_t>(j)] = run(i + j); });
+    });
+    for (auto& e : eps) {
+      if (steps >= budget || static_cast<std::int64_t>(out.size()) >= max_episodes) break;
+      steps += e.steps;
+      out.push_back(std::move(e));
+    }
+  }
+  return out;
+}
+
+std::int64_t Steps(const std::vector<Episode>& eps) {
+  std::int64_t s = 0;
+  for (const auto& e : eps) s += e.steps;
+  return s;
+}
+
+void Finish(Estimate& e, double level) {
+  e.rel_error = e.p > 0.0 ? e.std_error / e.p : kInf;
+  (void)level;
+}
+
+Estimate MonteCarlo(Workers& workers, tbb::task_arena& arena, const EstimateConfig& c, const std::vector<ast::Disturbance>& nominal,
+                    const std::vector<std::string>& kinds) {
+  const auto eps = RunToBudget(
+      arena, [&](std::int64_t i) { return RunEpisode(workers.Local(), sim::SplitSeed(c.seed, "mc") ^ sim::Mix64(static_cast<std::uint64_t>(i)), nullptr, c.max_steps, nominal); },
+      c.budget_steps, std::numeric_limits<std::int64_t>::max());
+  Estimate e;
+  e.method = "mc";
+  e.episodes = static_cast<std::int64_t>(eps.size());
+  e.sim_steps = Steps(eps);
+  std::vector<std::int64_t> by_kind(kinds.size(), 0);
+  for (const auto& ep : eps)
+    if (ep.failed) {
+      ++e.failures;
+      ++by_kind[static_cast<std::size_t>(ep.kind)];
+    }
+  const double n = static_cast<double>(e.episodes);
+  e.p = e.failures / n;
+  e.std_error = std::sqrt(e.p * (1.0 - e.p) / n);
+  const BinomialInterval ci = ClopperPearson(e.failures, e.episodes, c.level);
+  e.ci_low = ci.lo;
+  e.ci_high = ci.hi;
+  for (std::size_t k = 0; k < kinds.size(); ++k) {
+    const BinomialInterval ck = ClopperPearson(by_kind[k], e.episodes, c.level);
+    e.by_kind[kinds[k]] = {by_kind[k] / n, ck.lo, ck.hi, by_kind[k]};
+  }
+  if (e.failures == 0)
+    e.warnings.push_back("no failure seen: the interval's upper end is the one-sided " + std::to_string(c.level) + " bound");
+  Finish(e, c.level);
+  return e;
+}
+
+// Weighted k-means of the elite episodes' per-step mean disturbances into at most k groups,
+// seeded by farthest points from the best episode (deterministic).
+std::vector<int> Cluster(const std::vector<const Episode*>& elite, int k) {
+  const std::size_t n = elite.size();
+  std::vector<int> label(n, 0);
+  if (n == 0 || k <= 1) return label;
+  const std::size_t dims = elite[0]->sum.size();
+  auto feature = [&](std::size_t e, std::size_t i) { return elite[e]->sum[i] / static_cast<double>(elite[e]->steps); };
+  std::vector<std::vector<double>> centers;
+  centers.push_back(std::vector<double>(dims));
+  for (std::size_t i = 0; i < dims; ++i) centers[0][i] = feature(0, i);
+  auto dist2 = [&](std::size_t e, const std::vector<double>& c) {
+    double d = 0.0;
+    for (std::size_t i = 0; i < dims; ++i) d += (feature(e, i) - c[i]) * (feature(e, i) - c[i]);
+    return d;
+  };
+  while (static_cast<int>(centers.size()) < k) {
+    std::size_t far = 0;
+    double best = -1.0;
+    for (std::size_t e = 0; e < n; ++e) {
+      double d = kInf;
+      for (const auto& c : centers) d = std::min(d, dist2(e, c));
+      if (d > best) {
+        best = d;
+        far = e;
+      }
+    }
+    if (best <= 0.0) break;
+    std::vector<double> c(dims);
+    for (std::size_t i = 0; i < dims; ++i) c[i] = feature(far, i);
+    centers.push_back(std::move(c));
+  }
+  for (int iter = 0; iter < 50; ++iter) {
+    bool changed = false;
+    for (std::size_t e = 0; e < n; ++e) {
+      int best = 0;
+      double bd = kInf;
+      for (std::size_t j = 0; j < centers.size(); ++j)
+        if (const double d = dist2(e, centers[j]); d < bd) {
+          bd = d;
+          best = static_cast<int>(j);
+        }
+      if (label[e] != best) changed = true;
+      label[e] = best;
+    }
+    for (std::size_t j = 0; j < centers.size(); ++j) {
+      std::vector<double> c(dims, 0.0);
+      int count = 0;
+      for (std::size_t e = 0; e < n; ++e)
+        if (label[e] == static_cast<int>(j)) {
+          ++count;
+          for (std::size_t i = 0; i < dims; ++i) c[i] += feature(e, i);
+        }
+      if (count > 0) {
+        for (double& v : c) v /= count;
+        centers[j] = std::move(c);
+      }
+    }
+    if (!changed && iter > 0) break;
+  }
+  return label;
+}
+
+// The cross-entropy fit: each component of the new proposal is the likelihood-ratio weighted
+// Gaussian of the values its elite episodes drew.
+Mixture Fit(const std::vector<const Episode*>& elite, const std::vector<int>& label, int groups,
+            const std::vector<ast::Disturbance>& nominal, double min_stddev) {
+  Mixture m;
+  const std::size_t dims = nominal.size();
+  double max_log_w = -kInf;
+  for (const Episode* e : elite) max_log_w = std::max(max_log_w, e->log_w);
+  double total = 0.0;
+  for (int j = 0; j < groups; ++j) {
+    double w_sum = 0.0, n_sum = 0.0;
+    std::vector<double> s(dims, 0.0), s2(dims, 0.0);
+    for (std::size_t e = 0; e < elite.size(); ++e) {
+      if (label[e] != j) continue;
+      const double w = std::exp(elite[e]->log_w - max_log_w);
+      w_sum += w;
+      n_sum += w * static_cast<double>(elite[e]->steps);
+      for (std::size_t i = 0; i < dims; ++i) {
+        s[i] += w * elite[e]->sum[i];
+        s2[i] += w * elite[e]->sum_sq[i];
+      }
+    }
+    if (!(w_sum > 0.0) || !(n_sum > 0.0)) continue;
+    ast::Proposal q;
+    for (std::size_t i = 0; i < dims; ++i) {
+      const double mean = s[i] / n_sum;
+      const double var = std::max(0.0, s2[i] / n_sum - mean * mean);
+      q.mean.push_back(mean);
+      q.stddev.push_back(std::max(min_stddev * nominal[i].stddev, std::sqrt(var)));
+    }
+    m.weight.push_back(w_sum);
+    m.component.emplace_back(std::move(q));
+    total += w_sum;
+  }
+  // Equal shares: a component whose elite are fewer (one side of a symmetric failure, say) is
+  // not starved in the next generation and lost; the likelihood ratio corrects the shares.
+  (void)total;
+  for (double& w : m.weight) w = 1.0 / static_cast<double>(m.weight.size());
+  return m;
+}
+
+Estimate ImportanceSampling(Workers& workers, tbb::task_arena& arena, const EstimateConfig& c,
+                            const std::vector<ast::Disturbance>& nominal, const std::vector<std::string>& kinds) {
+  Estimate e;
+  e.method = "is";
+  Mixture q{{1.0}, {std::nullopt}};
+  const std::int64_t fit_budget = static_cast<std::int64_t>(c.ce_budget_share * static_cast<double>(c.budget_steps));
+  std::int64_t used = 0;
+  std::int64_t next = 0;  // episode index, so that every episode has its own seed
+  const std::uint64_t base = sim::SplitSeed(c.seed, "is");
+  auto run = [&](const Mixture& m) {
+    return [&, m](std::int64_t i) {
+      return RunEpisode(workers.Local(), base ^ sim::Mix64(static_cast<std::uint64_t>(i)), &m, c.max_steps, nominal);
+    };
+  };
+  bool reached = false;
+  for (int it = 0; it < c.ce_iterations && !reached && used < fit_budget; ++it) {
+    const auto eps = RunToBudget(arena, run(q), fit_budget - used, c.ce_population, next);
+    next += static_cast<std::int64_t>(eps.size());
+    used += Steps(eps);
+    if (static_cast<int>(eps.size()) < 2) break;
+    std::vector<const Episode*> sorted;
+    for (const auto& ep : eps) sorted.push_back(&ep);
+    std::stable_sort(sorted.begin(), sorted.end(), [](const Episode* a, const Episode* b) { return a->score > b->score; });
+    const std::size_t n_elite = std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(c.ce_elite * static_cast<double>(sorted.size()))));
+    const double gamma = sorted[std::min(n_elite, sorted.size()) - 1]->score;
+    std::vector<const Episode*> elite;
+    for (const Episode* ep : sorted)
+      if (ep->score >= std::min(gamma, 0.0)) elite.push_back(ep);
+    if (gamma >= 0.0) reached = true;  // the elite are all failures: the last fit
+    const std::vector<int> label = Cluster(elite, c.mixture);
+    const Mixture fitted = Fit(elite, label, c.mixture, nominal, c.min_stddev);
+    if (fitted.weight.empty()) break;
+    q = fitted;
+    ++e.ce_fits;
+  }
+  e.fit_steps = used;
+  if (!reached) e.warnings.push_back("the cross-entropy fit did not reach the failure level within its share of the budget");
+  // The final mixture keeps a share of the nominal (defensive importance sampling).
+  Mixture final_q;
+  for (std::size_t j = 0; j < q.weight.size(); ++j) {
+    if (!q.component[j]) continue;
+    final_q.weight.push_back((1.0 - c.defensive) * q.weight[j]);
+    final_q.component.push_back(q.component[j]);
+  }
+  const double nominal_share = final_q.weight.empty() ? 1.0 : c.defensive;
+  if (nominal_share > 0.0) {
+    final_q.weight.push_back(nominal_share);
+    final_q.component.push_back(std::nullopt);
+  }
+  const double sum_w = std::accumulate(final_q.weight.begin(), final_q.weight.end(), 0.0);
+  for (double& w : final_q.weight) w /= sum_w;
+
+  const auto eps = RunToBudget(arena, run(final_q), c.budget_steps - used, std::numeric_limits<std::int64_t>::max(), next);
+  e.sim_steps = used + Steps(eps);
+  e.episodes = static_cast<std::int64_t>(eps.size());
+  const double n = static_cast<double>(e.episodes);
+  if (e.episodes == 0) {
+    e.warnings.push_back("no budget left after the fit");
+    e.rel_error = kInf;
+    return e;
+  }
+  std::vector<double> wf(eps.size(), 0.0);
+  std::vector<std::vector<double>> wk(kinds.size(), std::vector<double>(eps.size(), 0.0));
+  double sum = 0.0, sum2 = 0.0, wmax = 0.0;
+  for (std::size_t i = 0; i < eps.size(); ++i) {
+    if (!eps[i].failed) continue;
+    ++e.failures;
+    const double w = std::exp(eps[i].log_w);
+    wf[i] = w;
+    wk[static_cast<std::size_t>(eps[i].kind)][i] = w;
+    sum += w;
+    sum2 += w * w;
+    wmax = std::max(wmax, w);
+  }
+  e.p = sum / n;
+  double var = 0.0;
+  for (double w : wf) var += (w - e.p) * (w - e.p);
+  var /= std::max(1.0, n - 1.0);
+  e.std_error = std::sqrt(var / n);
+  const double z = sim::NormalQuantile(0.5 + c.level / 2.0);
+  e.ci_low = std::max(0.0, e.p - z * e.std_error);
+  e.ci_high = e.p + z * e.std_error;
+  e.ess = sum2 > 0.0 ? sum * sum / sum2 : 0.0;
+  e.max_weight_share = sum > 0.0 ? wmax / sum : 0.0;
+  e.weight_cv = e.p > 0.0 ? std::sqrt(var) / e.p : kInf;
+  for (std::size_t k = 0; k < kinds.size(); ++k) {
+    double s = 0.0, v = 0.0;
+    std::int64_t f = 0;
+    for (double w : wk[k]) {
+      s += w;
+      f += w > 0.0;
+    }
+    const double pk = s / n;
+    for (double w : wk[k]) v += (w - pk) * (w - pk);
+    const double se = std::sqrt(v / std::max(1.0, n - 1.0) / n);
+    e.by_kind[kinds[k]] = {pk, std::max(0.0, pk - z * se), pk + z * se, f};
+  }
+  if (e.failures == 0) e.warnings.push_back("no failure under the proposal: the estimate 0 says little");
+  else if (e.ess < 30.0 || e.max_weight_share > 0.3)
+    e.warnings.push_back("degenerate weights: effective sample size " + std::to_string(e.ess) + ", the largest weight " +
+                         std::to_string(e.max_weight_share) + " of the total; the interval is not to be trusted");
+  Finish(e, c.level);
+  return e;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Adaptive multilevel splitting
+
+struct Particle {
+  std::vector<std::uint64_t> actions;
+  std::vector<double> score;  // score[t]: -distance after t steps (score[0] after Reset)
+  std::vector<std::pair<int, std::shared_ptr<const ast::SimState>>> snapshots;  // (step, state), increasing
+  bool failed = false;
+  bool done = false;  // the episode ended (failure, horizon or max_steps): never stepped again
+  int kind = 0;
+  double Final() const { return failed ? 0.0 : score.back(); }
+};
+
+struct AmsRun {
+  double p = 0.0;
+  std::vector<double> p_kind;
+  std::int64_t steps = 0;
+  int levels = 0;
+  std::int64_t failed = 0;
+  bool extinct = false;
+};
+
+// Continues particle `p` (the simulation in its state after p.actions) to the end of its episode.
+void Continue(ast::Simulation& sim, Particle& p, sim::Rng& rng, const EstimateConfig& c, std::int64_t& steps) {
+  if (p.done) return;
+  p.done = true;  // however the loop below ends
+  while (static_cast<int>(p.actions.size()) < c.max_steps) {
+    const std::uint64_t a = rng.NextU64();
+    const ast::StepResult r = sim.Step(a);
+    ++steps;
+    p.actions.push_back(a);
+    p.score.push_back(r.event ? 0.0 : -r.distance);
+    if (static_cast<int>(p.actions.size()) % c.ams_snapshot_every == 0) p.snapshots.emplace_back(static_cast<int>(p.actions.size()), sim.Save());
+    if (r.event) {
+      p.failed = true;
+      p.kind = r.event_kind;
+      return;
+    }
+    if (r.done) return;
+  }
+}
+
+AmsRun RunAms(Workers::Worker& w, std::uint64_t seed, const EstimateConfig& c, std::size_t kinds) {
+  ast::Simulation& sim = *w.sim;
+  sim::Rng rng(seed);
+  const int n = c.ams_particles;
+  AmsRun run;
+  run.p_kind.assign(kinds, 0.0);
+  sim.Restore(*w.root);
+  const double s0 = -sim.Distance();
+  std::vector<Particle> ps(static_cast<std::size_t>(n));
+  for (auto& p : ps) {
+    sim.Restore(*w.root);
+    p.score.push_back(s0);
+    p.snapshots.emplace_back(0, w.root);
+    Continue(sim, p, rng, c, run.steps);
+  }
+  double prod = 1.0;
+  for (int it = 0; it < c.ams_max_iterations; ++it) {
+    double level = kInf;
+    for (const auto& p : ps) level = std::min(level, p.Final());
+    if (level >= 0.0) break;  // every particle failed
+    std::vector<std::size_t> killed, alive;
+    for (std::size_t i = 0; i < ps.size(); ++i) (ps[i].Final() <= level ? killed : alive).push_back(i);
+    if (alive.empty()) {
+      run.extinct = true;
+      prod = 0.0;
+      break;
+    }
+    prod *= static_cast<double>(alive.size()) / n;
+    ++run.levels;
+    const std::vector<Particle> before = ps;
+    for (std::size_t i : killed) {
+      const Particle& src = before[alive[rng.Below(alive.size())]];
+      // The first step at which the survivor's score exceeds the level: branch there.
+      std::size_t tau = 0;
+      while (src.score[tau] <= level) ++tau;
+      Particle p;
+      p.actions.assign(src.actions.begin(), src.actions.begin() + static_cast<std::ptrdiff_t>(tau));
+      p.score.assign(src.score.begin(), src.score.begin() + static_cast<std::ptrdiff_t>(tau) + 1);
+      for (const auto& s : src.snapshots)
+        if (s.first <= static_cast<int>(tau)) p.snapshots.push_back(s);
+      const auto& from = p.snapshots.back();
+      sim.Restore(*from.second);
+      for (std::size_t t = static_cast<std::size_t>(from.first); t < tau; ++t) {
+        sim.Step(p.actions[t]);  // replay to the branch point
+        ++run.steps;
+      }
+      if (tau == src.actions.size()) {
+        // The survivor passed the level only at its last step: the clone is the survivor (its
+        // episode has ended; stepping on would go beyond the horizon).
+        p.failed = src.failed;
+        p.kind = src.kind;
+        p.done = true;
+      } else {
+        Continue(sim, p, rng, c, run.steps);
+      }
+      ps[i] = std::move(p);
+    }
+  }
+  for (const auto& p : ps)
+    if (p.failed) {
+      ++run.failed;
+      run.p_kind[static_cast<std::size_t>(p.kind)] += prod / n;
+    }
+  run.p = prod * static_cast<double>(run.failed) / n;
+  return run;
+}
+
+Estimate Splitting(Workers& workers, tbb::task_arena& arena, const EstimateConfig& c, const std::vector<std::string>& kinds) {
+  Estimate e;
+  e.method = "ams";
+  std::vector<AmsRun> runs;
+  std::int64_t steps = 0;
+  const std::uint64_t base = sim::SplitSeed(c.seed, "ams");
+  const std::int64_t batch = std::max<std::int64_t>(2, arena.max_concurrency());
+  for (std::int64_t i = 0; steps < c.budget_steps; i += batch) {
+    std::vector<AmsRun> got(static_cast<std::size_t>(batch));
+    arena.execute([&] {
+      tbb::parallel_for(std::int64_t{0}, batch, [&](std::int64_t j) {
+        got[static_cast<std::size_t>(j)] = RunAms(workers.Local(), base ^ sim::Mix64(static_cast<std::uint64_t>(i + j)), c, kinds.size());
+      });
+    });
+    for (auto& r : got) {
+      if (steps >= c.budget_steps) break;
+      steps += r.steps;
+      runs.push_back(std::move(r));
+    }
+  }
+  e.sim_steps = steps;
+  e.episodes = static_cast<std::int64_t>(runs.size());
+  const double n = static_cast<double>(runs.size());
+  std::vector<double> ps;
+  for (const auto& r : runs) {
+    ps.push_back(r.p);
+    e.failures += r.failed;
+    e.levels += r.levels / n;
+  }
+  e.p = std::accumulate(ps.begin(), ps.end(), 0.0) / n;
+  double var = 0.0;
+  for (double p : ps) var += (p - e.p) * (p - e.p);
+  const double t = runs.size() > 1 ? sim::StudentTQuantile(0.5 + c.level / 2.0, n - 1.0) : kInf;
+  e.std_error = runs.size() > 1 ? std::sqrt(var / (n - 1.0) / n) : kInf;
+  e.ci_low = std::max(0.0, e.p - t * e.std_error);
+  e.ci_high = std::min(1.0, e.p + t * e.std_error);
+  for (std::size_t k = 0; k < kinds.size(); ++k) {
+    double m = 0.0, v = 0.0;
+    std::int64_t f = 0;
+    for (const auto& r : runs) m += r.p_kind[k] / n;
+    for (const auto& r : runs) {
+      v += (r.p_kind[k] - m) * (r.p_kind[k] - m);
+      f += r.p_kind[k] > 0.0;
+    }
+    const double se = runs.size() > 1 ? std::sqrt(v / (n - 1.0) / n) : kInf;
+    e.by_kind[kinds[k]] = {m, std::max(0.0, m - t * se), std::min(1.0, m + t * se), f};
+  }
+  if (runs.size() < 2) e.warnings.push_back("one splitting run only: no variance estimate; give a larger budget");
+  int extinct = 0;
+  for (const auto& r : runs) extinct += r.extinct;
+  if (extinct > 0) e.warnings.push_back(std::to_string(extinct) + " of " + std::to_string(runs.size()) +
+                                        " splitting runs died out (every particle tied at the lowest level)");
+  Finish(e, c.level);
+  return e;
+}
+
+}  // namespace
+
+Estimate EstimateFailureProbability(const SimulationFactory& factory, const EstimateConfig& config) {
+  config.Validate();
+  std::unique_ptr<ast::Simulation> probe = factory();
+  const std::vector<ast::Disturbance> nominal = probe->Disturbances();
+  const std::vector<std::string> kinds = probe->EventKinds();
+  if (config.method == "is" && !probe->AcceptsProposal())
+    throw sim::InputError("estimate", "method", "is", "the system does not sample under proposals");
+  probe.reset();
+  tbb::task_arena arena(config.threads > 0 ? config.threads : tbb::task_arena::automatic);
+  Workers workers(factory, config.reset_seed);
+  if (config.method == "mc") return MonteCarlo(workers, arena, config, nominal, kinds);
+  if (config.method == "is") return ImportanceSampling(workers, arena, config, nominal, kinds);
+  return Splitting(workers, arena, config, kinds);
+}
+
+nlohmann::json ToJson(const Estimate& e) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  nlohmann::json kinds = nlohmann::json::object();
+  for (const auto& [k, v] : e.by_kind)
+    kinds[k] = {{"p", num(v.p)}, {"ci_low", num(v.ci_low)}, {"ci_high", num(v.ci_high)}, {"failures", v.failures}};
+  nlohmann::json j = {{"method", e.method},        {"p", num(e.p)},           {"std_error", num(e.std_error)},
+                      {"ci_low", num(e.ci_low)},   {"ci_high", num(e.ci_high)}, {"rel_error", num(e.rel_error)},
+                      {"sim_steps", e.sim_steps},  {"episodes", e.episodes},  {"failures", e.failures},
+                      {"by_kind", kinds},          {"warnings", e.warnings}};
+  if (e.method == "is")
+    j["importance"] = {{"ess", num(e.ess)}, {"max_weight_share", num(e.max_weight_share)}, {"weight_cv", num(e.weight_cv)},
+                       {"ce_fits", e.ce_fits}, {"fit_steps", e.fit_steps}};
+  if (e.method == "ams") j["splitting"] = {{"runs", e.episodes}, {"mean_levels", num(e.levels)}};
+  return j;
+}
+
+}  // namespace mldm::search

@@ -1,0 +1,91 @@
+// Failure-probability estimators over the ast::Simulation interface (docs/ESTIMATE.md): plain
+// Monte Carlo with an exact binomial interval, importance sampling with a proposal fitted by the
+// cross-entropy method, and adaptive multilevel splitting on the distance to failure. Each is
+// deterministic given its seed, whatever the thread count, and spends a budget of simulator
+// steps, the unit in which the methods are compared.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "ast/simulation.h"
+
+namespace mldm::search {
+
+// Builds a fresh, identical simulation (one per worker thread).
+using SimulationFactory = std::function<std::unique_ptr<ast::Simulation>()>;
+
+struct EstimateConfig {
+  std::string method = "mc";  // mc | is | ams
+  std::int64_t budget_steps = 100000;  // simulator steps, all included (fitting, replays)
+  std::uint64_t seed = 1;        // the estimator's random stream
+  std::uint64_t reset_seed = 1;  // Simulation::Reset: the estimate is of P(failure) given it
+  int threads = 0;               // 0: all cores; the result does not depend on it
+  int max_steps = 100000;        // an episode still running after this many steps counts as no failure
+  double level = 0.95;           // interval level
+  // Importance sampling: the cross-entropy fit.
+  int ce_population = 200;       // episodes per cross-entropy iteration
+  double ce_elite = 0.1;         // the share of a population the proposal is fitted to
+  int ce_iterations = 10;        // at most this many fits
+  double ce_budget_share = 0.3;  // at most this share of the budget goes to fitting
+  int mixture = 2;               // Gaussian components of the proposal (elite episodes clustered)
+  double defensive = 0.1;        // share of the nominal distribution in the final mixture
+  double min_stddev = 1.0;       // floor of a proposal stddev, times the nominal one (1: no narrower than nominal)
+  // Adaptive multilevel splitting.
+  int ams_particles = 100;       // particles per run; runs are repeated to the budget
+  int ams_snapshot_every = 1;    // store a particle's state every this many steps (replay between)
+  int ams_max_iterations = 100000;
+
+  void Validate() const;  // sim::InputError (file "estimate") naming the field
+};
+
+struct KindEstimate {
+  double p = 0.0, ci_low = 0.0, ci_high = 0.0;
+  std::int64_t failures = 0;
+};
+
+struct Estimate {
+  std::string method;
+  double p = 0.0;
+  double std_error = 0.0;
+  double ci_low = 0.0, ci_high = 0.0;
+  double rel_error = 0.0;  // std_error / p (infinity when p = 0)
+  std::int64_t sim_steps = 0;
+  std::int64_t episodes = 0;  // MC and IS: final-stage episodes; AMS: runs
+  std::int64_t failures = 0;  // failing episodes seen (MC, IS final stage; AMS: failing particles)
+  std::map<std::string, KindEstimate> by_kind;
+  // Importance sampling diagnostics.
+  double ess = 0.0;               // (sum w)^2 / sum w^2 over the failing episodes' weights
+  double max_weight_share = 0.0;  // the largest failing weight over their sum
+  double weight_cv = 0.0;         // coefficient of variation of the weights w 1{failure}
+  int ce_fits = 0;
+  std::int64_t fit_steps = 0;
+  // AMS: mean number of levels per run.
+  double levels = 0.0;
+  std::vector<std::string> warnings;
+};
+
+Estimate EstimateFailureProbability(const SimulationFactory& factory, const EstimateConfig& config);
+
+nlohmann::json ToJson(const Estimate& e);
+
+// Exact binomial (Clopper-Pearson) interval for k failures in n trials at `level`; with k = 0
+// the lower end is 0 and the upper the one-sided bound 1 - (1 - level)^(1/n).
+struct BinomialInterval {
+  double lo = 0.0, hi = 1.0;
+};
+BinomialInterval ClopperPearson(std::int64_t k, std::int64_t n, double level = 0.95);
+
+// P(|x_t| >= threshold for some t <= horizon) for walk1d, x_0 = start, steps N(0, sigma^2), by
+// propagating the density of the walk not yet absorbed on a grid of `cells_per_sigma` cells per
+// sigma (Simpson-weighted convolution). Independent of the simulator: the reference the
+// estimators are checked against.
+double Walk1dExactFailureProbability(double start, double threshold, int horizon, double sigma, int cells_per_sigma = 200);
+
+}  // namespace mldm::search

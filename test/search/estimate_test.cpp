@@ -1,0 +1,169 @@
+// The failure-probability estimators (search/estimate.h): interval formulas against known
+// values, importance weights on a Gaussian tail, splitting and the others on walk1d against
+// the exact answer within tolerances from their own variance estimates, and determinism.
+#include "search/estimate.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "ast/disturbance.h"
+#include "ast/walk1d.h"
+#include "sim/input.h"
+#include "sim/stats.h"
+
+namespace mldm::search {
+namespace {
+
+// One step: x ~ N(0, 1), a failure when x > 3. P = 1 - Phi(3) = 1.349898e-3.
+class GaussianTail final : public ast::Simulation {
+ public:
+  std::vector<ast::Disturbance> Disturbances() const override { return {{"x", 0.0, 1.0}}; }
+  std::vector<std::string> EventKinds() const override { return {"tail"}; }
+  void Reset(std::uint64_t) override { x_ = 0.0, stepped_ = false; }
+  ast::StepResult Step(std::uint64_t seed) override { return Advance(seed, nullptr); }
+  bool AcceptsProposal() const override { return true; }
+  ast::StepResult StepUnder(std::uint64_t seed, const ast::Proposal& q) override { return Advance(seed, &q); }
+  std::span<const double> LastDisturbance() const override { return values_; }
+  double Distance() const override { return stepped_ ? std::max(0.0, 3.0 - x_) : 3.0; }
+  std::shared_ptr<const ast::SimState> Save() const override { return std::make_shared<State>(State{{}, x_, stepped_}); }
+  void Restore(const ast::SimState& s) override {
+    const auto& st = dynamic_cast<const State&>(s);
+    x_ = st.x;
+    stepped_ = st.stepped;
+  }
+
+ private:
+  struct State : ast::SimState {
+    State(ast::SimState, double x_in, bool s) : x(x_in), stepped(s) {}
+    double x;
+    bool stepped;
+  };
+  ast::StepResult Advance(std::uint64_t seed, const ast::Proposal* q) {
+    const auto d = Disturbances();
+    const ast::DisturbanceSample s = ast::SampleDisturbance(seed, d, q, values_);
+    x_ = values_[0];
+    stepped_ = true;
+    ast::StepResult r;
+    r.log_likelihood = s.log_likelihood;
+    r.proposal_log_likelihood = s.proposal_log_likelihood;
+    r.event = x_ > 3.0;
+    r.done = true;
+    r.distance = Distance();
+    return r;
+  }
+  double x_ = 0.0;
+  bool stepped_ = false;
+  std::vector<double> values_;
+};
+
+SimulationFactory Walk(double threshold) {
+  ast::Walk1dParams p;
+  p.threshold = threshold;
+  return [p] { return std::make_unique<ast::Walk1d>(p); };
+}
+
+EstimateConfig Config(const std::string& method, std::int64_t budget, int threads = 2) {
+  EstimateConfig c;
+  c.method = method;
+  c.budget_steps = budget;
+  c.threads = threads;
+  return c;
+}
+
+TEST(Estimate, ClopperPearsonMatchesKnownIntervals) {
+  // Values from the beta quantiles (e.g. R's binom.test).
+  BinomialInterval a = ClopperPearson(5, 10);
+  EXPECT_NEAR(a.lo, 0.187086, 1e-6);
+  EXPECT_NEAR(a.hi, 0.812914, 1e-6);
+  a = ClopperPearson(1, 100);
+  EXPECT_NEAR(a.lo, 0.000253146, 1e-8);
+  EXPECT_NEAR(a.hi, 0.0544594, 1e-6);
+  a = ClopperPearson(10, 10);
+  EXPECT_NEAR(a.lo, 0.691503, 1e-6);
+  EXPECT_EQ(a.hi, 1.0);
+  // No failure: the one-sided bound, 1 - 0.05^(1/n) (the "rule of three" for large n).
+  a = ClopperPearson(0, 1000);
+  EXPECT_EQ(a.lo, 0.0);
+  EXPECT_NEAR(a.hi, 1.0 - std::pow(0.05, 1e-3), 1e-15);
+  EXPECT_NEAR(a.hi * 1000, 3.0, 0.01);
+}
+
+TEST(Estimate, TheExactWalkProbabilitiesAreThePublishedOnes) {
+  EXPECT_NEAR(Walk1dExactFailureProbability(0, 10, 30, 1, 50), 0.10874, 2e-5);
+  EXPECT_NEAR(Walk1dExactFailureProbability(0, 20, 30, 1, 50) / 3.659e-4, 1.0, 3e-4);
+  // A single step is the normal tail, twice.
+  EXPECT_NEAR(Walk1dExactFailureProbability(0, 2, 1, 1, 50), 2 * (1 - sim::NormalCdf(2)), 1e-5);  // midpoint rule
+}
+
+TEST(Estimate, ImportanceSamplingWeighsAGaussianTailExactly) {
+  const double exact = 1.0 - sim::NormalCdf(3.0);
+  EstimateConfig c = Config("is", 20000);
+  const Estimate e = EstimateFailureProbability([] { return std::make_unique<GaussianTail>(); }, c);
+  EXPECT_GT(e.ce_fits, 0);
+  EXPECT_GT(e.ess, 1000.0);
+  EXPECT_LT(e.max_weight_share, 0.01);
+  EXPECT_TRUE(e.warnings.empty());
+  EXPECT_NEAR(e.p, exact, 4.0 * e.std_error);
+  EXPECT_LT(e.rel_error, 0.05);
+  EXPECT_LE(e.ci_low, exact);
+  EXPECT_GE(e.ci_high, exact);
+  // Plain Monte Carlo with the same budget sees a few failures at best.
+  const Estimate m = EstimateFailureProbability([] { return std::make_unique<GaussianTail>(); }, Config("mc", 20000));
+  EXPECT_GT(m.rel_error, 4 * e.rel_error);
+}
+
+TEST(Estimate, MonteCarloOnTheWalkCoversTheExactValue) {
+  const Estimate e = EstimateFailureProbability(Walk(10), Config("mc", 150000));
+  EXPECT_EQ(e.episodes, static_cast<std::int64_t>(e.by_kind.at("crossing").failures + (e.episodes - e.failures)));
+  EXPECT_GE(e.sim_steps, 150000);
+  EXPECT_LE(e.ci_low, 0.10874);
+  EXPECT_GE(e.ci_high, 0.10874);
+  EXPECT_NEAR(e.p, 0.10874, 4 * e.std_error);
+}
+
+TEST(Estimate, SplittingOnTheWalkIsWithinItsOwnVariance) {
+  const double exact = Walk1dExactFailureProbability(0, 15, 30, 1, 50);
+  const Estimate e = EstimateFailureProbability(Walk(15), Config("ams", 300000));
+  EXPECT_GT(e.episodes, 10);
+  EXPECT_LT(e.rel_error, 0.1);
+  EXPECT_NEAR(e.p, exact, 3.5 * e.std_error);
+  const auto& k = e.by_kind.at("crossing");
+  EXPECT_DOUBLE_EQ(k.p, e.p);
+}
+
+TEST(Estimate, ImportanceSamplingOnTheRareWalk) {
+  const Estimate e = EstimateFailureProbability(Walk(20), Config("is", 100000));
+  EXPECT_NEAR(e.p, 3.659e-4, 4 * e.std_error);
+  EXPECT_LT(e.rel_error, 0.1);
+}
+
+TEST(Estimate, EveryMethodIsTheSameWhateverTheThreadCount) {
+  for (const std::string m : {"mc", "is", "ams"}) {
+    const Estimate a = EstimateFailureProbability(Walk(12), Config(m, 30000, 1));
+    const Estimate b = EstimateFailureProbability(Walk(12), Config(m, 30000, 2));
+    const Estimate c = EstimateFailureProbability(Walk(12), Config(m, 30000, 2));
+    EXPECT_EQ(a.p, b.p) << m;
+    EXPECT_EQ(a.std_error, b.std_error) << m;
+    EXPECT_EQ(a.sim_steps, b.sim_steps) << m;
+    EXPECT_EQ(b.p, c.p) << m;
+    EstimateConfig other = Config(m, 30000, 2);
+    other.seed = 2;
+    EXPECT_NE(EstimateFailureProbability(Walk(12), other).p, a.p) << m;
+  }
+}
+
+TEST(Estimate, BadSettingsAreInputErrors) {
+  EstimateConfig c;
+  c.method = "magic";
+  EXPECT_THROW(c.Validate(), sim::InputError);
+  c = EstimateConfig{};
+  c.budget_steps = 0;
+  EXPECT_THROW(c.Validate(), sim::InputError);
+  c = EstimateConfig{};
+  c.ams_particles = 1;
+  EXPECT_THROW(c.Validate(), sim::InputError);
+}
+
+}  // namespace
+}  // namespace mldm::search
