@@ -36,6 +36,7 @@ gtest_discover_tests(mldm_tests DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.docs_config COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/docs_config_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.estimate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/estimate_test.sh $<TARGET_FILE:mldm-ast>)
 add_test(NAME cli.evaluate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/evaluate_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.stress COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stress_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.explore_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/explore_render_test.sh $<TARGET_FILE:mldm-ast>)

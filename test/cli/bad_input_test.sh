@@ -66,9 +66,15 @@ expect_error "evaluate: unknown planner" "--planners" -- evaluate --planners mld
 expect_error "evaluate: bad minutes" "--minutes" -- evaluate --minutes -1 --out "$tmp/ev"
 expect_error "evaluate: bad scenario" "$tmp/none.json" -- evaluate --scenarios "$tmp/none.json" --out "$tmp/ev"
 expect_error "evaluate: bad --set" "planner.mldm.j_mux" -- evaluate --set planner.mldm.j_mux=3 --out "$tmp/ev"
+expect_error "estimate: bad method" "--method" -- estimate --system walk1d --method guess --budget 100
+expect_error "estimate: zero budget" "--budget" -- estimate --system walk1d --method mc --budget 0
+expect_error "estimate: bad walk parameter" "threshold" -- estimate --system walk1d --set threshold=-3 --budget 100
+expect_error "estimate: --exact on the robot" "--exact" -- estimate --scenario maze --method mc --budget 10 --exact
+expect_error "compare: neither file nor key=value" "nonsense" -- compare nonsense --system walk1d --budget 100 --out "$tmp/c.png"
+expect_error "compare: bad key" "planner.kind" -- compare planner.kind=teleport --scenario maze --budget 100 --out "$tmp/c.png"
 
 # --help works everywhere and exits 0.
-for sub in "" explore render scenario config; do
+for sub in "" explore render scenario config estimate compare; do
   if ! "$bin" $sub --help >/dev/null 2>&1; then echo "FAIL $sub --help"; fail=$((fail + 1)); else passed=$((passed + 1)); fi
 done
 
