@@ -28,6 +28,7 @@ add_executable(mldm_tests
   ast/walk1d_test.cpp
   search/case_test.cpp
   search/regression_test.cpp
+  search/estimate_test.cpp
   search/robot_system_test.cpp
 )
 target_link_libraries(mldm_tests PRIVATE mldm::search GTest::gtest_main GTest::gmock)
@@ -36,6 +37,7 @@ gtest_discover_tests(mldm_tests DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.docs_config COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/docs_config_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.estimate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/estimate_test.sh $<TARGET_FILE:mldm-ast>)
 add_test(NAME cli.evaluate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/evaluate_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.stress COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stress_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.regress COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/regress_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
