@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace mldm::planner {
 
@@ -57,30 +58,30 @@ std::vector<Frontier> ExtractFrontiers(const RobotMap& map, const FrontierParams
   return ExtractFrontiers(map, params, g.origin, g.origin + sim::Vec2{g.nx * g.resolution_m, g.ny * g.resolution_m});
 }
 
-std::vector<Frontier> ExtractFrontiers(const RobotMap& map, const FrontierParams& params, sim::Vec2 lo, sim::Vec2 hi) {
-  const sim::GridSpec& g = map.grid();
-  const int x0 = std::max(0, g.CellX(lo.x)), x1 = std::min(g.nx - 1, g.CellX(hi.x));
-  const int y0 = std::max(0, g.CellY(lo.y)), y1 = std::min(g.ny - 1, g.CellY(hi.y));
-  const int wx = x1 - x0 + 1, wy = y1 - y0 + 1;
+namespace {
+
+// Clusters the frontier cells marked 1 in `mark` (the window of wx x wy cells from (x0, y0)),
+// marking them 2 as it goes, and makes each cluster of at least min_cells a frontier with the
+// gain `gain(goal)`. The one clustering of ExtractFrontiers and FrontierCache.
+template <typename Gain>
+std::vector<Frontier> Cluster(const sim::GridSpec& g, const FrontierParams& params, std::vector<std::uint8_t>& mark, int x0,
+                              int y0, int wx, int wy, Gain&& gain) {
   std::vector<Frontier> out;
-  if (wx <= 0 || wy <= 0) return out;
-  const bool map_source = params.source == "map";
-  // 0: not a frontier cell, 1: frontier cell not yet clustered, 2: clustered.
-  std::vector<std::uint8_t> mark(static_cast<std::size_t>(wx) * wy, 0);
-  // A frontier cell is free, so blocks the map has never observed hold none.
-  for (int y = y0; y <= y1; ++y)
-    for (int x = x0; x <= x1; ++x) {
-      if (!map.BlockTouched(x, y)) {
-        x |= RobotMap::kBlock - 1;  // on to the next block
-        continue;
-      }
-      mark[static_cast<std::size_t>(y - y0) * wx + (x - x0)] = IsFrontierCell(map, x, y, map_source);
-    }
   const int max_extent_cells = std::max(1, static_cast<int>(params.max_extent_m / g.resolution_m));
-  std::vector<std::pair<int, int>> cluster, stack;
-  for (int sy = 0; sy < wy; ++sy)
-    for (int sx = 0; sx < wx; ++sx) {
-      if (mark[static_cast<std::size_t>(sy) * wx + sx] != 1) continue;
+  thread_local std::vector<std::pair<int, int>> cluster, stack;
+  const std::size_t n = static_cast<std::size_t>(wx) * wy;
+  for (std::size_t at = 0; at < n; ++at) {
+    // Most of the map holds no frontier cell: skip eight cells at a time where none is marked.
+    while (at + 8 <= n) {
+      std::uint64_t word;
+      std::memcpy(&word, &mark[at], sizeof word);
+      if (word != 0) break;
+      at += 8;
+    }
+    if (at >= n) break;
+    if (mark[at] != 1) continue;
+    const int sx = static_cast<int>(at % static_cast<std::size_t>(wx)), sy = static_cast<int>(at / static_cast<std::size_t>(wx));
+    {
       // Grow a cluster by 8-connectivity, but only within max_extent of its seed: a long
       // frontier becomes several.
       cluster.clear();
@@ -108,17 +109,112 @@ std::vector<Frontier> ExtractFrontiers(const RobotMap& map, const FrontierParams
       f.cells = static_cast<int>(cluster.size());
       f.centroid = sum * (1.0 / f.cells);
       double best = INFINITY;
+      int goal_x = 0, goal_y = 0;
       for (const auto& [x, y] : cluster) {
         const sim::Vec2 c = g.Center(x + x0, y + y0);
         const double d = sim::Norm(c - f.centroid);
         if (d < best) {
           best = d;
           f.goal = c;
+          goal_x = x + x0;
+          goal_y = y + y0;
         }
       }
-      f.unknown_m2 = ViewGain(map, f.goal, params.gain_radius_m, map_source);
+      f.unknown_m2 = gain(f.goal, goal_x, goal_y);
       out.push_back(f);
     }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<Frontier> ExtractFrontiers(const RobotMap& map, const FrontierParams& params, sim::Vec2 lo, sim::Vec2 hi) {
+  const sim::GridSpec& g = map.grid();
+  const int x0 = std::max(0, g.CellX(lo.x)), x1 = std::min(g.nx - 1, g.CellX(hi.x));
+  const int y0 = std::max(0, g.CellY(lo.y)), y1 = std::min(g.ny - 1, g.CellY(hi.y));
+  const int wx = x1 - x0 + 1, wy = y1 - y0 + 1;
+  if (wx <= 0 || wy <= 0) return {};
+  const bool map_source = params.source == "map";
+  // 0: not a frontier cell, 1: frontier cell not yet clustered, 2: clustered.
+  std::vector<std::uint8_t> mark(static_cast<std::size_t>(wx) * wy, 0);
+  // A frontier cell is free, so blocks the map has never observed hold none.
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      if (!map.BlockTouched(x, y)) {
+        x |= RobotMap::kBlock - 1;  // on to the next block
+        continue;
+      }
+      mark[static_cast<std::size_t>(y - y0) * wx + (x - x0)] = IsFrontierCell(map, x, y, map_source);
+    }
+  return Cluster(g, params, mark, x0, y0, wx, wy,
+                 [&](sim::Vec2 goal, int, int) { return ViewGain(map, goal, params.gain_radius_m, map_source); });
+}
+
+std::vector<Frontier> FrontierCache::Extract(const RobotMap& map, const FrontierParams& params) {
+  const bool map_source = params.source == "map";
+  std::shared_ptr<Memory>& slot = map_source ? map_ : coverage_;
+  if (!slot) slot = std::make_shared<Memory>();
+  else if (slot.use_count() > 1) slot = std::make_shared<Memory>(*slot);  // shared with a copy: ours from now on
+  Memory& m = *slot;
+  const sim::GridSpec& g = map.grid();
+  const MapParams& mp = map.params();
+  const int rx = map.regions_x(), ry = map.regions_y();
+  if (!(m.grid.origin == g.origin) || m.grid.resolution_m != g.resolution_m || m.grid.nx != g.nx || m.grid.ny != g.ny ||
+      m.occupied_logodds != mp.occupied_logodds || m.free_logodds != mp.free_logodds ||
+      m.stamps.size() != static_cast<std::size_t>(rx) * ry) {
+    // Another map: start afresh, with every region changed.
+    m.grid = g;
+    m.occupied_logodds = mp.occupied_logodds;
+    m.free_logodds = mp.free_logodds;
+    m.marks.assign(g.size(), 0);
+    m.stamps.assign(static_cast<std::size_t>(rx) * ry, kNoStamp);
+    m.gains.clear();
+  }
+  // The regions changed since the last extraction; in each, and one cell around it (a cell's
+  // mark depends on its 4-neighbours), the marks are made again.
+  constexpr int R = RobotMap::kRegion;
+  std::vector<std::uint8_t> dirty(m.stamps.size(), 0);
+  for (int y = 0; y < ry; ++y)
+    for (int x = 0; x < rx; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * rx + x;
+      const std::uint64_t stamp = map.RegionStamp(x, y);
+      if (stamp == m.stamps[i]) continue;
+      m.stamps[i] = stamp;
+      dirty[i] = 1;
+      const int cx0 = std::max(0, x * R - 1), cx1 = std::min(g.nx - 1, x * R + R);
+      const int cy0 = std::max(0, y * R - 1), cy1 = std::min(g.ny - 1, y * R + R);
+      for (int cy = cy0; cy <= cy1; ++cy)
+        for (int cx = cx0; cx <= cx1; ++cx) m.marks[g.Index(cx, cy)] = IsFrontierCell(map, cx, cy, map_source);
+    }
+  thread_local std::vector<std::uint8_t> work;
+  work = m.marks;
+  // A gain depends only on the cells within its radius (the view lines run inside it): one from
+  // the last extraction at the same goal is still exact when no region there has changed.
+  const int r = static_cast<int>(std::ceil(params.gain_radius_m / g.resolution_m));
+  if (m.gain_radius_m != params.gain_radius_m) m.gains.clear();
+  m.gain_radius_m = params.gain_radius_m;
+  std::vector<std::pair<std::size_t, double>> gains;
+  auto gain = [&](sim::Vec2 goal, int gx, int gy) {
+    const std::size_t cell = g.Index(gx, gy);
+    bool clean = true;
+    const int bx0 = std::max(0, (gx - r) / R), bx1 = std::min(rx - 1, std::max(0, gx + r) / R);
+    const int by0 = std::max(0, (gy - r) / R), by1 = std::min(ry - 1, std::max(0, gy + r) / R);
+    for (int by = by0; by <= by1 && clean; ++by)
+      for (int bx = bx0; bx <= bx1 && clean; ++bx) clean = !dirty[static_cast<std::size_t>(by) * rx + bx];
+    double value = -1.0;
+    if (clean)
+      for (const auto& [c, v] : m.gains)
+        if (c == cell) {
+          value = v;
+          break;
+        }
+    if (value < 0.0) value = ViewGain(map, goal, params.gain_radius_m, map_source);
+    gains.emplace_back(cell, value);
+    return value;
+  };
+  std::vector<Frontier> out = Cluster(g, params, work, 0, 0, g.nx, g.ny, gain);
+  m.gains = std::move(gains);
   return out;
 }
 

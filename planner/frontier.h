@@ -6,6 +6,8 @@
 // nearest its centroid) and an expected gain.
 #pragma once
 
+#include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -39,5 +41,27 @@ double ViewGain(const RobotMap& map, sim::Vec2 p, double radius_m, bool unknown_
 // Every frontier of the map; with `lo`/`hi`, only frontier cells inside that box.
 std::vector<Frontier> ExtractFrontiers(const RobotMap& map, const FrontierParams& params);
 std::vector<Frontier> ExtractFrontiers(const RobotMap& map, const FrontierParams& params, sim::Vec2 lo, sim::Vec2 hi);
+
+// ExtractFrontiers(map, params) with memory between calls on a map that evolves: frontier cells
+// are found again only in the map regions changed since the previous call (RobotMap's change
+// stamps), and a frontier's gain is reused when its goal is the same and no region within its
+// radius has changed. The frontiers are exactly ExtractFrontiers's. Copies share their memory
+// until one of them extracts again, so a planner holding one stays cheap to copy.
+class FrontierCache {
+ public:
+  std::vector<Frontier> Extract(const RobotMap& map, const FrontierParams& params);
+
+ private:
+  static constexpr std::uint64_t kNoStamp = std::numeric_limits<std::uint64_t>::max();
+  struct Memory {
+    sim::GridSpec grid;  // of the map the marks are of
+    int occupied_logodds = 0, free_logodds = 0;
+    std::vector<std::uint64_t> stamps;  // each region's stamp when last examined
+    std::vector<std::uint8_t> marks;    // 1: a frontier cell
+    double gain_radius_m = 0.0;
+    std::vector<std::pair<std::size_t, double>> gains;  // the last extraction's gains by goal cell
+  };
+  std::shared_ptr<Memory> coverage_, map_;  // one per frontier source
+};
 
 }  // namespace mldm::planner

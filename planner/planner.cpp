@@ -343,12 +343,12 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
   const CostGrid& costs = *costs_;
   FrontierParams frontier_params = config_.frontier;
   if (config_.kind == "hfe") frontier_params.source = config_.hfe.frontiers;
-  auto frontiers = ExtractFrontiers(map_, frontier_params);
+  auto frontiers = frontier_cache_.Extract(map_, frontier_params);
   // Once the map has no frontier left, what remains to do is covering it.
   const auto worth = [&](const Frontier& f) { return f.unknown_m2 >= config_.global_irm.min_gain_m2; };
   if (frontier_params.source != "coverage" && std::none_of(frontiers.begin(), frontiers.end(), worth)) {
     frontier_params.source = "coverage";
-    frontiers = ExtractFrontiers(map_, frontier_params);
+    frontiers = frontier_cache_.Extract(map_, frontier_params);
   }
   const GridDistances distances = Dijkstra(costs, r);
   irm_.Apply(irm_.ComputeUpdates(map_, state.terrain_belief, sensor, r, frontiers, config_.global_irm, &costs, &distances));

@@ -171,6 +171,7 @@ class Planner final : public Controller {
   double lidar_range_m_;
   sim::TerrainSensorParams terrain_sensor_;
   RobotMap map_;
+  FrontierCache frontier_cache_;  // ExtractFrontiers on map_, redone only where it changed
   GlobalIrm irm_;
   sim::Rng rng_;
   double next_cycle_s_ = 0.0;

@@ -1,6 +1,7 @@
 #include "planner/robot_map.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include <numbers>
@@ -14,7 +15,15 @@ RobotMap::RobotMap(sim::Vec2 lo, sim::Vec2 hi, const MapParams& params)
     : grid_(sim::GridSpec::Covering(lo, hi, params.resolution_m)),
       params_(params),
       logodds_(grid_.nx, grid_.ny, 0),
-      seen_(grid_.nx, grid_.ny, 0) {}
+      seen_(grid_.nx, grid_.ny, 0),
+      regions_x_((grid_.nx + kRegion - 1) / kRegion),
+      regions_y_((grid_.ny + kRegion - 1) / kRegion),
+      region_stamp_(static_cast<std::size_t>(regions_x_) * regions_y_, 0) {}
+
+std::uint64_t RobotMap::NextStamp() {
+  static std::atomic<std::uint64_t> next{1};
+  return next.fetch_add(1, std::memory_order_relaxed);
+}
 
 CellState RobotMap::State(int ix, int iy) const {
   if (!grid_.Contains(ix, iy)) return CellState::kUnknown;
@@ -27,6 +36,8 @@ CellState RobotMap::State(int ix, int iy) const {
 CellState RobotMap::StateAt(sim::Vec2 p) const { return State(grid_.CellX(p.x), grid_.CellY(p.y)); }
 
 void RobotMap::Set(int ix, int iy, CellState state) {
+  stamp_ = NextStamp();
+  Touch(ix, iy);
   if (logodds_.Get(ix, iy) == kLatched) logodds_.Mutable(ix, iy) = static_cast<std::int8_t>(params_.clamp_logodds);
   const int target = state == CellState::kOccupied ? params_.clamp_logodds
                      : state == CellState::kFree   ? -params_.clamp_logodds
@@ -36,12 +47,15 @@ void RobotMap::Set(int ix, int iy, CellState state) {
 
 void RobotMap::SetSeen(int ix, int iy) {
   if (seen_.Get(ix, iy)) return;
+  stamp_ = NextStamp();
+  Touch(ix, iy);
   seen_.Mutable(ix, iy) = 1;
   ++seen_count_;
 }
 
 void RobotMap::Add(int ix, int iy, int delta) {
   if (logodds_.Get(ix, iy) == kLatched) return;
+  Touch(ix, iy);
   std::int8_t& cell = logodds_.Mutable(ix, iy);
   const bool was_known = cell > params_.occupied_logodds || cell < params_.free_logodds;
   cell = static_cast<std::int8_t>(std::clamp(cell + delta, -params_.clamp_logodds, params_.clamp_logodds));
@@ -50,6 +64,7 @@ void RobotMap::Add(int ix, int iy, int delta) {
 }
 
 void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan, double lidar_range_m) {
+  stamp_ = NextStamp();
   const int n = static_cast<int>(scan.size());
   const double res = grid_.resolution_m;
   const double c = std::cos(pose.theta), s = std::sin(pose.theta);
@@ -106,7 +121,10 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
       if (t_next >= trace) break;  // the return (or the trace limit) lies in this cell
       if (!is_hit(ix, iy) && (logodds_.Get(ix, iy) <= params_.occupied_logodds || through_core(ix, iy))) {
         // A latched cell is cleared only by close-range evidence, as it was made.
-        if (logodds_.Get(ix, iy) == kLatched && t_next <= params_.latch_range_m) logodds_.Mutable(ix, iy) = static_cast<std::int8_t>(params_.clamp_logodds);
+        if (logodds_.Get(ix, iy) == kLatched && t_next <= params_.latch_range_m) {
+          Touch(ix, iy);
+          logodds_.Mutable(ix, iy) = static_cast<std::int8_t>(params_.clamp_logodds);
+        }
         miss(ix, iy);
       }
       if (t_max_x < t_max_y) {
@@ -126,6 +144,7 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
         Add(hx, hy, params_.hit_logodds);
         if (range <= params_.latch_range_m && logodds_.Get(hx, hy) != kLatched) {
           const bool was_known = logodds_.Get(hx, hy) > params_.occupied_logodds || logodds_.Get(hx, hy) < params_.free_logodds;
+          Touch(hx, hy);
           logodds_.Mutable(hx, hy) = kLatched;
           if (!was_known) ++known_count_;
         }
@@ -151,6 +170,7 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
       int beam = static_cast<int>(std::lround((sim::FastAtan2(d.y, d.x) - pose.theta + std::numbers::pi) * beams_per_rad)) % n;
       if (beam < 0) beam += n;
       if (std::sqrt(d2) > scan[static_cast<std::size_t>(beam)]) continue;
+      Touch(x, y);
       seen_.Mutable(x, y) = 1;
       ++seen_count_;
     }

@@ -51,11 +51,26 @@ class RobotMap {
   bool BlockTouched(int ix, int iy) const { return logodds_.TileWritten(ix, iy); }
   static constexpr int kBlock = sim::TiledGrid<std::int8_t>::kTile;
   std::size_t seen_cells() const { return seen_count_; }
+  // Change tracking, for consumers that redo work only where the map changed (frontier
+  // extraction): the map is divided into regions of kRegion x kRegion cells, and each region
+  // carries the stamp of the last change to any of its cells (log-odds or believed coverage).
+  // Stamps come from one process-wide counter, drawn afresh by every call that changes the map,
+  // so they are unique across maps and copies: a region whose stamp is the same as when a
+  // consumer last looked has not changed since. 0: never changed.
+  static constexpr int kRegion = 16;
+  int regions_x() const { return regions_x_; }
+  int regions_y() const { return regions_y_; }
+  std::uint64_t RegionStamp(int rx, int ry) const { return region_stamp_[static_cast<std::size_t>(ry) * regions_x_ + rx]; }
   // Cells known (free or occupied): a measure of explored area.
   std::size_t known_cells() const { return known_count_; }
 
  private:
   void Add(int ix, int iy, int delta);
+  // Marks the region of (ix, iy) changed by the current call (stamp_).
+  void Touch(int ix, int iy) {
+    region_stamp_[static_cast<std::size_t>(iy / kRegion) * regions_x_ + ix / kRegion] = stamp_;
+  }
+  static std::uint64_t NextStamp();
   static constexpr std::int8_t kLatched = 127;  // the log-odds of a latched cell
 
   sim::GridSpec grid_;
@@ -64,6 +79,9 @@ class RobotMap {
   sim::TiledGrid<std::uint8_t> seen_;
   std::size_t seen_count_ = 0;
   std::size_t known_count_ = 0;
+  int regions_x_ = 0, regions_y_ = 0;
+  std::vector<std::uint64_t> region_stamp_;
+  std::uint64_t stamp_ = 0;  // the stamp of the change being made
 };
 
 }  // namespace mldm::planner

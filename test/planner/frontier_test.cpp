@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include "planner/controller.h"
+#include "sim/episode.h"
+#include "sim/scenario.h"
+#include "sim/world.h"
+
 namespace mldm::planner {
 namespace {
 
@@ -61,6 +66,77 @@ TEST(Frontier, LongFrontiersSplitAndTinyOnesAreDropped) {
   const auto local = ExtractFrontiers(map, p, {5, 0}, {12, 20});
   EXPECT_LT(local.size(), fs.size());
   for (const auto& f : local) EXPECT_LE(f.goal.x, 12.0);
+}
+
+std::size_t compared = 0;
+void ExpectSameFrontiers(const std::vector<Frontier>& a, const std::vector<Frontier>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  compared += a.size();
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].goal, b[i].goal) << i;
+    EXPECT_EQ(a[i].centroid, b[i].centroid) << i;
+    EXPECT_EQ(a[i].cells, b[i].cells) << i;
+    EXPECT_EQ(a[i].unknown_m2, b[i].unknown_m2) << i;
+  }
+}
+
+TEST(Frontier, TheCacheGivesExactlyWhatAFullExtractionGives) {
+  // A robot wandering the maze builds its map scan by scan; every few scans the cache's
+  // frontiers (both sources) must be those of a full extraction, bit for bit, also for a copy
+  // of the cache and for a map that diverged from the one the cache last saw.
+  const sim::World world(sim::LoadScenario("maze"), sim::SimParams{});
+  const auto& sc = world.scenario();
+  RobotMap map(sc.bounds_min - sim::Vec2{2, 2}, sc.bounds_max + sim::Vec2{2, 2}, MapParams{});
+  WanderController driver(3, world.params().robot);
+  sim::EpisodeState state = sim::Reset(world, 3);
+  FrontierCache cache;
+  FrontierParams coverage, mapped;
+  mapped.source = "map";
+  RobotMap fork;
+  int scans = 0;
+  bool scanned = true;
+  while (state.time_s(world) < 150.0) {
+    if (scanned) {
+      map.Integrate(state.estimated_pose, state.scan, world.params().lidar.range_m);
+      if (++scans % 4 == 0) {
+        ExpectSameFrontiers(cache.Extract(map, coverage), ExtractFrontiers(map, coverage));
+        if (scans % 12 == 0) ExpectSameFrontiers(cache.Extract(map, mapped), ExtractFrontiers(map, mapped));
+      }
+      if (scans == 200) fork = map;
+    }
+    scanned = sim::Step(world, state, driver.Command(world, state, scanned)).scanned;
+  }
+  FrontierCache copy = cache;
+  ExpectSameFrontiers(copy.Extract(map, coverage), ExtractFrontiers(map, coverage));
+  // The fork stopped changing 100 s ago, and the cache has seen only the original since.
+  ExpectSameFrontiers(cache.Extract(fork, coverage), ExtractFrontiers(fork, coverage));
+  const auto& g = fork.grid();
+  for (int x = g.nx / 3; x < g.nx / 2; ++x) fork.SetSeen(x, g.ny / 2);
+  ExpectSameFrontiers(cache.Extract(fork, coverage), ExtractFrontiers(fork, coverage));
+  ExpectSameFrontiers(copy.Extract(map, coverage), ExtractFrontiers(map, coverage));
+  EXPECT_GT(compared, 1000u);  // the comparisons were of something
+}
+
+TEST(Frontier, TheCacheSeesChangesAcrossRegionBorders) {
+  // A covered strip ends at a region border; covering the next column, which lies in the next
+  // region, moves the frontier cells across the border and changes gains on both sides.
+  RobotMap map({0, 0}, {32, 32}, MapParams{});
+  const auto& g = map.grid();
+  const int edge = RobotMap::kRegion;  // the first column of the second region
+  for (int y = 0; y < g.ny; ++y)
+    for (int x = 0; x < g.nx; ++x) {
+      map.Set(x, y, CellState::kFree);
+      if (x < edge && y > 10 && y < 30) map.SetSeen(x, y);
+    }
+  FrontierCache cache;
+  const FrontierParams p;
+  ExpectSameFrontiers(cache.Extract(map, p), ExtractFrontiers(map, p));
+  for (int y = 11; y < 30; ++y) map.SetSeen(edge, y);
+  const auto fs = cache.Extract(map, p);
+  ExpectSameFrontiers(fs, ExtractFrontiers(map, p));
+  for (const auto& f : fs) EXPECT_NE(g.CellX(f.goal.x), edge - 1);
+  map.Set(edge + 2, 20, CellState::kOccupied);  // a wall cell within reach of a frontier's view
+  ExpectSameFrontiers(cache.Extract(map, p), ExtractFrontiers(map, p));
 }
 
 }  // namespace
