@@ -11,9 +11,10 @@ using sim::Vec2;
 std::vector<Vec2> ScanPoints(const std::vector<float>& scan) {
   const int n = static_cast<int>(scan.size());
   std::vector<Vec2> pts(scan.size());
+  const std::vector<Vec2>& units = sim::World::BeamUnitVectors(n);
   for (int i = 0; i < n; ++i) {
-    const double a = sim::World::BeamAngle(i, n), r = scan[static_cast<std::size_t>(i)];
-    pts[static_cast<std::size_t>(i)] = {r * std::cos(a), r * std::sin(a)};
+    const double r = scan[static_cast<std::size_t>(i)];
+    pts[static_cast<std::size_t>(i)] = {r * units[static_cast<std::size_t>(i)].x, r * units[static_cast<std::size_t>(i)].y};
   }
   return pts;
 }

@@ -82,11 +82,15 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
     miss_mark.assign(grid_.size(), 0);
     scan_id = 1;
   }
+  // Each beam's direction in the map frame (the beam's unit vector, rotated by the heading).
+  thread_local std::vector<sim::Vec2> dirs;
+  dirs.resize(static_cast<std::size_t>(n));
+  const std::vector<sim::Vec2>& units = sim::World::BeamUnitVectors(n);
+  for (int i = 0; i < n; ++i) dirs[static_cast<std::size_t>(i)] = sim::Rotate(units[static_cast<std::size_t>(i)], c, s);
   for (int i = 0; i < n; ++i) {
     const double range = scan[static_cast<std::size_t>(i)];
     if (range >= lidar_range_m - 1e-3) continue;
-    const double a = sim::World::BeamAngle(i, n);
-    const sim::Vec2 dir = sim::Rotate({std::cos(a), std::sin(a)}, c, s);
+    const sim::Vec2 dir = dirs[static_cast<std::size_t>(i)];
     const int hx = grid_.CellX(pose.x + dir.x * range), hy = grid_.CellY(pose.y + dir.y * range);
     if (grid_.Contains(hx, hy)) hit_mark[grid_.Index(hx, hy)] = scan_id;
   }
@@ -98,8 +102,7 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
     Add(x, y, params_.miss_logodds);
   };
   for (int i = 0; i < n; ++i) {
-    const double a = sim::World::BeamAngle(i, n);
-    const sim::Vec2 dir = sim::Rotate({std::cos(a), std::sin(a)}, c, s);
+    const sim::Vec2 dir = dirs[static_cast<std::size_t>(i)];
     const double range = scan[static_cast<std::size_t>(i)];
     const bool hit = range < lidar_range_m - 1e-3;
     const double trace = std::min(range, params_.max_trace_m);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <map>
 #include <numbers>
 
 #include <box2d/b2_distance.h>
@@ -237,6 +238,18 @@ double World::PointClearance(Vec2 p, double cap_m) const {
 }
 
 double World::BeamAngle(int i, int n) { return -std::numbers::pi + (2.0 * std::numbers::pi * i) / n; }
+
+const std::vector<Vec2>& World::BeamUnitVectors(int n) {
+  // One table per beam count (map nodes stay put, so references handed out stay valid).
+  thread_local std::map<int, std::vector<Vec2>> tables;
+  auto [it, fresh] = tables.try_emplace(n);
+  if (fresh)
+    for (int i = 0; i < n; ++i) {
+      const double a = BeamAngle(i, n);
+      it->second.push_back({std::cos(a), std::sin(a)});
+    }
+  return it->second;
+}
 
 double World::CastRay(Vec2 origin, double angle, double max_range) const {
   return sight_.Cast(origin, {std::cos(angle), std::sin(angle)}, max_range);

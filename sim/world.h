@@ -38,6 +38,8 @@ class World {
   void Scan(const Pose2& pose, double max_range, std::span<float> ranges) const;
   // Angle of beam i of n relative to the robot heading.
   static double BeamAngle(int i, int n);
+  // {cos, sin} of BeamAngle(i, n) for every i: the same values, worked out once per n (and thread).
+  static const std::vector<Vec2>& BeamUnitVectors(int n);
   // The first fence along the ray within max_range (max_range if none): the LiDAR's close-range
   // view of fences (LidarParams::fence_detect_range_m).
   double CastRayFences(Vec2 origin, Vec2 unit_dir, double max_range) const {
