@@ -96,31 +96,52 @@ GridDistances Dijkstra(const CostGrid& costs, sim::Vec2 start) {
                     std::vector<std::int32_t>(g.size(), -1)};
   const int sx = g.CellX(start.x), sy = g.CellY(start.y);
   if (!g.Contains(sx, sy)) return out;
+  // The costs with a blocked border one cell wide, so that neighbours need no bounds check:
+  // padded index (x + 1) + (y + 1) * pw.
+  const int nx = g.nx, pw = nx + 2;
+  thread_local std::vector<float> padded;
+  padded.assign(static_cast<std::size_t>(pw) * (g.ny + 2), kInf);
+  for (int y = 0; y < g.ny; ++y)
+    for (int x = 0; x < nx; ++x) padded[static_cast<std::size_t>(y + 1) * pw + (x + 1)] = costs.Cost(x, y);
+  auto blocked = [&](std::ptrdiff_t p) { return !std::isfinite(padded[static_cast<std::size_t>(p)]); };
+  // A min-heap of (cost, cell): keys are unique (a cell is pushed again only at a strictly lower
+  // cost), so the order of pops is that of the keys whatever the heap's layout.
   using Entry = std::pair<double, std::int32_t>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  thread_local std::vector<Entry> open;
+  open.clear();
   const auto s0 = static_cast<std::int32_t>(g.Index(sx, sy));
   out.cost[s0] = out.length[s0] = 0.0;
-  open.push({0.0, s0});
+  open.push_back({0.0, s0});
   constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  std::ptrdiff_t offset[8];
+  for (int k = 0; k < 8; ++k) offset[k] = kDx[k] + static_cast<std::ptrdiff_t>(kDy[k]) * pw;
   const double res = g.resolution_m;
+  const double step_of[2] = {res * 1.0, res * std::numbers::sqrt2};
+  const double half_step_of[2] = {step_of[0] * 0.5, step_of[1] * 0.5};
   while (!open.empty()) {
-    const auto [d, cell] = open.top();
-    open.pop();
+    std::pop_heap(open.begin(), open.end(), std::greater<>());
+    const auto [d, cell] = open.back();
+    open.pop_back();
     if (d > out.cost[cell]) continue;
-    const int x = cell % g.nx, y = cell / g.nx;
+    const int x = cell % nx, y = cell / nx;
+    const std::ptrdiff_t p = static_cast<std::ptrdiff_t>(y + 1) * pw + (x + 1);
+    const float here = padded[static_cast<std::size_t>(p)];
+    const bool here_blocked = !std::isfinite(here);  // only the start may be
+    const double length_here = out.length[cell];
     for (int k = 0; k < 8; ++k) {
-      const int nx = x + kDx[k], ny = y + kDy[k];
-      if (costs.Blocked(nx, ny)) continue;
+      const std::ptrdiff_t q = p + offset[k];
+      if (blocked(q)) continue;
       const bool diagonal = k >= 4;
-      if (diagonal && (costs.Blocked(x + kDx[k], y) || costs.Blocked(x, y + kDy[k]))) continue;
-      const double step = res * (diagonal ? std::numbers::sqrt2 : 1.0);
-      const double nd = d + step * 0.5 * (costs.Cost(nx, ny) + (costs.Blocked(x, y) ? costs.Cost(nx, ny) : costs.Cost(x, y)));
-      const auto n = static_cast<std::int32_t>(g.Index(nx, ny));
+      if (diagonal && (blocked(p + kDx[k]) || blocked(p + static_cast<std::ptrdiff_t>(kDy[k]) * pw))) continue;
+      const float there = padded[static_cast<std::size_t>(q)];
+      const double nd = d + half_step_of[diagonal] * (there + (here_blocked ? there : here));
+      const auto n = static_cast<std::int32_t>(cell + kDx[k] + kDy[k] * nx);
       if (nd < out.cost[n]) {
         out.cost[n] = nd;
-        out.length[n] = out.length[cell] + step;
+        out.length[n] = length_here + step_of[diagonal];
         out.parent[n] = cell;
-        open.push({nd, n});
+        open.push_back({nd, n});
+        std::push_heap(open.begin(), open.end(), std::greater<>());
       }
     }
   }
