@@ -65,52 +65,46 @@ double ClampedGaussianCvar(double mean, double sigma, double alpha) {
 }
 
 std::vector<float> DistanceTransform(const std::vector<std::uint8_t>& set, int nx, int ny) {
-  constexpr double kInf = 1e20;
-  std::vector<double> f(static_cast<std::size_t>(nx) * ny);
-  for (std::size_t i = 0; i < f.size(); ++i) f[i] = set[i] ? 0.0 : kInf;
-  // 1-D squared distance transform by the lower envelope of parabolas.
-  auto pass = [](const double* in, double* out, int n, std::vector<int>& v, std::vector<double>& z) {
-    int k = 0;
-    v[0] = 0;
-    z[0] = -std::numeric_limits<double>::infinity();
-    z[1] = std::numeric_limits<double>::infinity();
-    for (int q = 1; q < n; ++q) {
-      double s;
-      while (true) {
-        const int p = v[k];
-        s = ((in[q] + double(q) * q) - (in[p] + double(p) * p)) / (2.0 * (q - p));
-        if (s > z[k]) break;
-        --k;  // z[0] is -inf, so k never drops below 0
-      }
-      ++k;
-      v[k] = q;
-      z[k] = s;
-      z[k + 1] = std::numeric_limits<double>::infinity();
-    }
-    k = 0;
-    for (int q = 0; q < n; ++q) {
-      while (z[k + 1] < q) ++k;
-      const double d = q - v[k];
-      out[q] = d * d + in[v[k]];
-    }
-  };
-  const int n = std::max(nx, ny);
-  std::vector<int> v(n);
-  std::vector<double> z(n + 1), in(n), out(n);
-  for (int x = 0; x < nx; ++x) {
-    for (int y = 0; y < ny; ++y) in[y] = f[static_cast<std::size_t>(y) * nx + x];
-    pass(in.data(), out.data(), ny, v, z);
-    for (int y = 0; y < ny; ++y) f[static_cast<std::size_t>(y) * nx + x] = out[y];
+  const std::size_t n = static_cast<std::size_t>(nx) * ny;
+  std::vector<float> dist(n, std::numeric_limits<float>::infinity());
+  if (std::find_if(set.begin(), set.begin() + static_cast<std::ptrdiff_t>(n), [](std::uint8_t v) { return v != 0; }) ==
+      set.begin() + static_cast<std::ptrdiff_t>(n))
+    return dist;  // nothing set: infinity everywhere
+  // Exact squared distances in integers. First along each column: the distance to the nearest
+  // set cell in the column (kFar where there is none), by a sweep up and a sweep down.
+  const std::int64_t kFar = static_cast<std::int64_t>(nx) + ny + 1;  // beyond any real distance
+  thread_local std::vector<std::int64_t> col;
+  col.assign(n, kFar);
+  for (int x = 0; x < nx; ++x)
+    if (set[static_cast<std::size_t>(x)]) col[static_cast<std::size_t>(x)] = 0;
+  for (int y = 1; y < ny; ++y) {
+    const std::size_t row = static_cast<std::size_t>(y) * nx;
+    for (int x = 0; x < nx; ++x)
+      col[row + x] = set[row + x] ? 0 : std::min(kFar, col[row - nx + x] + 1);
   }
+  for (int y = ny - 2; y >= 0; --y) {
+    const std::size_t row = static_cast<std::size_t>(y) * nx;
+    for (int x = 0; x < nx; ++x) col[row + x] = std::min(col[row + x], col[row + nx + x] + 1);
+  }
+  // Then along each row: the least (x - u)^2 + col(u)^2 over the row's cells u, searched outward
+  // from x and stopped once (x - u)^2 alone reaches the best found (every farther u is worse).
+  // Some column holds a set cell, so every row has a finite candidate and the minimum is exact.
+  thread_local std::vector<std::int64_t> sq;
+  sq.resize(static_cast<std::size_t>(nx));
   for (int y = 0; y < ny; ++y) {
-    double* row = &f[static_cast<std::size_t>(y) * nx];
-    std::copy(row, row + nx, in.begin());
-    pass(in.data(), out.data(), nx, v, z);
-    std::copy(out.begin(), out.begin() + nx, row);
+    const std::size_t row = static_cast<std::size_t>(y) * nx;
+    for (int x = 0; x < nx; ++x) sq[static_cast<std::size_t>(x)] = col[row + x] * col[row + x];
+    for (int x = 0; x < nx; ++x) {
+      std::int64_t best = sq[static_cast<std::size_t>(x)];
+      for (std::int64_t d = 1; d * d < best; ++d) {
+        const std::int64_t dd = d * d;
+        if (x - d >= 0) best = std::min(best, dd + sq[static_cast<std::size_t>(x - d)]);
+        if (x + d < nx) best = std::min(best, dd + sq[static_cast<std::size_t>(x + d)]);
+        if (x - d < 0 && x + d >= nx) break;
+      }
+      dist[row + x] = static_cast<float>(std::sqrt(static_cast<double>(best)));
+    }
   }
-  std::vector<float> dist(f.size());
-  for (std::size_t i = 0; i < f.size(); ++i)
-    dist[i] = f[i] >= kInf * 0.5 ? std::numeric_limits<float>::infinity() : static_cast<float>(std::sqrt(f[i]));
   return dist;
 }
 

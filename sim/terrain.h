@@ -50,8 +50,8 @@ class TerrainField {
   std::size_t lethal_count_ = 0;
 };
 
-// Exact Euclidean distance transform (Felzenszwalb and Huttenlocher 2012) of a binary grid:
-// for each cell, the distance in cells from its centre to the nearest set cell's centre;
+// Exact Euclidean distance transform of a binary grid: for each cell, the distance in cells
+// from its centre to the nearest set cell's centre, float(sqrt(least squared distance)) exactly;
 // +inf when no cell is set.
 std::vector<float> DistanceTransform(const std::vector<std::uint8_t>& set, int nx, int ny);
 

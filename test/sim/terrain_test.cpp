@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -65,6 +66,32 @@ TEST(DistanceTransform, MatchesBruteForce) {
           if (set[j * nx + i]) best = std::min(best, std::hypot(i - x, j - y));
       ASSERT_NEAR(d[y * nx + x], best, 1e-5) << x << "," << y;
     }
+}
+
+TEST(DistanceTransform, IsExactlyTheSquareRootOfTheLeastSquaredDistance) {
+  // Bit for bit (the planner's results depend on it): float(sqrt(least squared distance in
+  // cells)), on grids of every shape and density, the empty one included.
+  Rng r(11);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int nx = 1 + static_cast<int>(r.Below(48)), ny = 1 + static_cast<int>(r.Below(48));
+    const double density = std::pow(10.0, -3.0 * r.Uniform());
+    std::vector<std::uint8_t> set(static_cast<std::size_t>(nx * ny), 0);
+    for (auto& v : set) v = r.Uniform() < density;
+    if (trial == 0) std::fill(set.begin(), set.end(), 0);
+    const auto d = DistanceTransform(set, nx, ny);
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x) {
+        long best = -1;
+        for (int j = 0; j < ny; ++j)
+          for (int i = 0; i < nx; ++i)
+            if (set[static_cast<std::size_t>(j * nx + i)]) {
+              const long sq = static_cast<long>(i - x) * (i - x) + static_cast<long>(j - y) * (j - y);
+              if (best < 0 || sq < best) best = sq;
+            }
+        const float want = best < 0 ? std::numeric_limits<float>::infinity() : static_cast<float>(std::sqrt(static_cast<double>(best)));
+        ASSERT_EQ(d[static_cast<std::size_t>(y * nx + x)], want) << trial << ": " << x << "," << y;
+      }
+  }
 }
 
 TEST(TerrainField, RegionsPaintInOrderAndLethalDistanceIsExact) {
