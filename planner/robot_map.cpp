@@ -72,90 +72,139 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
   // A cell that a return lands in is not cleared by the same scan's other beams grazing past
   // it: a wall face cuts cells, and those beams see only the free part of the cell.
   const double core = params_.clear_core * res;
-  // Per-scan marks in a scratch grid (per thread, not part of the map): the cells a return
-  // lands in, and the cells already cleared once by this scan. One scan is one observation of a
-  // cell, however many beams cross it.
-  thread_local std::vector<std::uint32_t> hit_mark, miss_mark;
-  thread_local std::uint32_t scan_id = 0;
-  if (hit_mark.size() != grid_.size() || ++scan_id == 0) {
-    hit_mark.assign(grid_.size(), 0);
-    miss_mark.assign(grid_.size(), 0);
-    scan_id = 1;
-  }
   // Each beam's direction in the map frame (the beam's unit vector, rotated by the heading).
   thread_local std::vector<sim::Vec2> dirs;
   dirs.resize(static_cast<std::size_t>(n));
   const std::vector<sim::Vec2>& units = sim::World::BeamUnitVectors(n);
   for (int i = 0; i < n; ++i) dirs[static_cast<std::size_t>(i)] = sim::Rotate(units[static_cast<std::size_t>(i)], c, s);
+  const int px = grid_.CellX(pose.x), py = grid_.CellY(pose.y);
+  // Two kinds of change, on disjoint cells. Cells a return lands in get the hits (every beam's,
+  // in beam order); no beam clears them in this scan. Every other cell a beam crosses on its way
+  // gets at most one miss: one scan is one observation of a cell, however many beams cross it.
+  // Whether a beam clears a cell depends only on that cell, so the misses are worked out first,
+  // beam by beam, on a copy of the cells within the trace range (a flat window, so the walks
+  // need no tile lookups), and written back; then the hits, beam by beam. Each cell sees the
+  // same changes in the same order as if the beams were taken one at a time.
+  thread_local std::vector<std::int8_t> local;   // the window's log-odds
+  thread_local std::vector<std::uint8_t> flags;  // per window cell: kHit, kMissed, kChanged
+  thread_local std::vector<std::int32_t> changed;
+  thread_local std::vector<std::uint8_t> ended_inside;  // per beam: its walk ended inside the map
+  constexpr std::uint8_t kHit = 1, kMissed = 2, kChanged = 4;
+  ended_inside.assign(static_cast<std::size_t>(n), 0);
+  if (grid_.Contains(px, py)) {
+    // The window: every cell a walk can reach, i.e. within the longest trace of the pose's cell.
+    double reach = 0.0;
+    bool bounded = true;
+    for (int i = 0; i < n; ++i) {
+      const double trace = std::min(static_cast<double>(scan[static_cast<std::size_t>(i)]), params_.max_trace_m);
+      if (!(trace <= params_.max_trace_m)) bounded = false;  // NaN: such a walk runs to the map's edge
+      reach = std::max(reach, trace);
+    }
+    const int wr = bounded ? static_cast<int>(std::ceil(reach / res)) + 2 : std::max(grid_.nx, grid_.ny);
+    const int wx0 = std::max(0, px - wr), wx1 = std::min(grid_.nx - 1, px + wr);
+    const int wy0 = std::max(0, py - wr), wy1 = std::min(grid_.ny - 1, py + wr);
+    const int ww = wx1 - wx0 + 1, wh = wy1 - wy0 + 1;
+    local.resize(static_cast<std::size_t>(ww) * wh);
+    flags.assign(static_cast<std::size_t>(ww) * wh, 0);
+    changed.clear();
+    // Plain pointers: the compiler need not reload the vectors' storage after each byte written.
+    std::int8_t* const lo = local.data();
+    std::uint8_t* const fl = flags.data();
+    for (int y = wy0; y <= wy1; ++y) logodds_.CopyRow(wx0, wx1, y, lo + static_cast<std::size_t>(y - wy0) * ww);
+    auto at = [&](int x, int y) { return static_cast<std::size_t>(y - wy0) * ww + (x - wx0); };
+    for (int i = 0; i < n; ++i) {
+      const double range = scan[static_cast<std::size_t>(i)];
+      if (range >= lidar_range_m - 1e-3) continue;
+      const sim::Vec2 dir = dirs[static_cast<std::size_t>(i)];
+      const int hx = grid_.CellX(pose.x + dir.x * range), hy = grid_.CellY(pose.y + dir.y * range);
+      if (hx >= wx0 && hx <= wx1 && hy >= wy0 && hy <= wy1) fl[at(hx, hy)] |= kHit;
+    }
+    const int occupied = params_.occupied_logodds, clamp = params_.clamp_logodds;
+    auto miss = [&](std::size_t k) {
+      std::uint8_t& f = fl[k];
+      if (f & kMissed) return;
+      f |= kMissed;
+      std::int8_t& l = lo[k];
+      if (l == kLatched) return;
+      l = static_cast<std::int8_t>(std::clamp(l + params_.miss_logodds, -clamp, clamp));
+      if (!(f & kChanged)) {
+        f |= kChanged;
+        changed.push_back(static_cast<std::int32_t>(k));
+      }
+    };
+    for (int i = 0; i < n; ++i) {
+      const sim::Vec2 dir = dirs[static_cast<std::size_t>(i)];
+      const double range = scan[static_cast<std::size_t>(i)];
+      const double trace = std::min(range, params_.max_trace_m);
+      // An occupied cell is cleared only by beams through its core: a beam grazing a wall passes
+      // through the free part of the wall's cells, and would otherwise erode the wall (and open
+      // phantom views through it) from far away.
+      auto through_core = [&](int x, int y) {
+        const sim::Vec2 d = grid_.Center(x, y) - pose.position();
+        return std::fabs(dir.x * d.y - dir.y * d.x) < core;
+      };
+      // Walk the cells the beam crosses (Amanatides-Woo) up to the return.
+      int ix = px, iy = py;
+      const int step_x = dir.x > 0 ? 1 : -1, step_y = dir.y > 0 ? 1 : -1;
+      double t_max_x = dir.x != 0 ? ((grid_.origin.x + (ix + (dir.x > 0)) * res) - pose.x) / dir.x : INFINITY;
+      double t_max_y = dir.y != 0 ? ((grid_.origin.y + (iy + (dir.y > 0)) * res) - pose.y) / dir.y : INFINITY;
+      const double t_dx = dir.x != 0 ? res / std::fabs(dir.x) : INFINITY, t_dy = dir.y != 0 ? res / std::fabs(dir.y) : INFINITY;
+      const std::ptrdiff_t row_step = step_y * static_cast<std::ptrdiff_t>(ww);
+      std::size_t k = at(ix, iy);  // at(ix, iy) all along
+      while (grid_.Contains(ix, iy)) {
+        const double t_next = std::min(t_max_x, t_max_y);
+        if (t_next >= trace) break;  // the return (or the trace limit) lies in this cell
+        if (!(fl[k] & kHit) && (lo[k] <= occupied || through_core(ix, iy))) {
+          // A latched cell is cleared only by close-range evidence, as it was made.
+          if (lo[k] == kLatched && t_next <= params_.latch_range_m) {
+            lo[k] = static_cast<std::int8_t>(clamp);
+            if (!(fl[k] & kChanged)) {
+              fl[k] |= kChanged;
+              changed.push_back(static_cast<std::int32_t>(k));
+            }
+          }
+          miss(k);
+        }
+        // The next cell: across the nearer of the two boundaries.
+        const bool across_x = t_max_x < t_max_y;
+        ix += across_x ? step_x : 0;
+        iy += across_x ? 0 : step_y;
+        k += across_x ? static_cast<std::ptrdiff_t>(step_x) : row_step;
+        double& t = across_x ? t_max_x : t_max_y;
+        t += across_x ? t_dx : t_dy;
+      }
+      if (!grid_.Contains(ix, iy)) continue;
+      ended_inside[static_cast<std::size_t>(i)] = 1;
+      // Beyond the trace limit, the cell the trace ends in is crossed too (the return's own
+      // cell aside: it is marked a hit).
+      if (range > trace && !(fl[k] & kHit) && (lo[k] <= occupied || through_core(ix, iy))) miss(k);
+    }
+    for (const std::int32_t k : changed) {
+      const int x = wx0 + k % ww, y = wy0 + k / ww;
+      const std::int8_t now = lo[k], before = logodds_.Get(x, y);
+      if (now == before) continue;
+      const bool was_known = before > params_.occupied_logodds || before < params_.free_logodds;
+      const bool known = now > params_.occupied_logodds || now < params_.free_logodds;
+      if (known != was_known) known_count_ += known ? 1 : static_cast<std::size_t>(-1);
+      Touch(x, y);
+      logodds_.Mutable(x, y) = now;
+    }
+  }
+  // The hits: walls are mapped at any range (free space only up to the trace limit).
   for (int i = 0; i < n; ++i) {
+    if (!ended_inside[static_cast<std::size_t>(i)]) continue;
     const double range = scan[static_cast<std::size_t>(i)];
-    if (range >= lidar_range_m - 1e-3) continue;
+    if (!(range < lidar_range_m - 1e-3)) continue;
     const sim::Vec2 dir = dirs[static_cast<std::size_t>(i)];
     const int hx = grid_.CellX(pose.x + dir.x * range), hy = grid_.CellY(pose.y + dir.y * range);
-    if (grid_.Contains(hx, hy)) hit_mark[grid_.Index(hx, hy)] = scan_id;
-  }
-  auto is_hit = [&](int x, int y) { return hit_mark[grid_.Index(x, y)] == scan_id; };
-  auto miss = [&](int x, int y) {
-    std::uint32_t& m = miss_mark[grid_.Index(x, y)];
-    if (m == scan_id) return;
-    m = scan_id;
-    Add(x, y, params_.miss_logodds);
-  };
-  for (int i = 0; i < n; ++i) {
-    const sim::Vec2 dir = dirs[static_cast<std::size_t>(i)];
-    const double range = scan[static_cast<std::size_t>(i)];
-    const bool hit = range < lidar_range_m - 1e-3;
-    const double trace = std::min(range, params_.max_trace_m);
-    // An occupied cell is cleared only by beams through its core: a beam grazing a wall passes
-    // through the free part of the wall's cells, and would otherwise erode the wall (and open
-    // phantom views through it) from far away.
-    auto through_core = [&](int x, int y) {
-      const sim::Vec2 d = grid_.Center(x, y) - pose.position();
-      return std::fabs(dir.x * d.y - dir.y * d.x) < core;
-    };
-    // Walk the cells the beam crosses (Amanatides-Woo) up to the return.
-    int ix = grid_.CellX(pose.x), iy = grid_.CellY(pose.y);
-    const int step_x = dir.x > 0 ? 1 : -1, step_y = dir.y > 0 ? 1 : -1;
-    double t_max_x = dir.x != 0 ? ((grid_.origin.x + (ix + (dir.x > 0)) * res) - pose.x) / dir.x : INFINITY;
-    double t_max_y = dir.y != 0 ? ((grid_.origin.y + (iy + (dir.y > 0)) * res) - pose.y) / dir.y : INFINITY;
-    const double t_dx = dir.x != 0 ? res / std::fabs(dir.x) : INFINITY, t_dy = dir.y != 0 ? res / std::fabs(dir.y) : INFINITY;
-    while (grid_.Contains(ix, iy)) {
-      const double t_next = std::min(t_max_x, t_max_y);
-      if (t_next >= trace) break;  // the return (or the trace limit) lies in this cell
-      if (!is_hit(ix, iy) && (logodds_.Get(ix, iy) <= params_.occupied_logodds || through_core(ix, iy))) {
-        // A latched cell is cleared only by close-range evidence, as it was made.
-        if (logodds_.Get(ix, iy) == kLatched && t_next <= params_.latch_range_m) {
-          Touch(ix, iy);
-          logodds_.Mutable(ix, iy) = static_cast<std::int8_t>(params_.clamp_logodds);
-        }
-        miss(ix, iy);
-      }
-      if (t_max_x < t_max_y) {
-        ix += step_x;
-        t_max_x += t_dx;
-      } else {
-        iy += step_y;
-        t_max_y += t_dy;
-      }
+    if (!grid_.Contains(hx, hy)) continue;
+    Add(hx, hy, params_.hit_logodds);
+    if (range <= params_.latch_range_m && logodds_.Get(hx, hy) != kLatched) {
+      const bool was_known = logodds_.Get(hx, hy) > params_.occupied_logodds || logodds_.Get(hx, hy) < params_.free_logodds;
+      Touch(hx, hy);
+      logodds_.Mutable(hx, hy) = kLatched;
+      if (!was_known) ++known_count_;
     }
-    if (!grid_.Contains(ix, iy)) continue;
-    int hx = -1, hy = -1;
-    if (hit) {  // walls are mapped at any range; free space only up to the trace limit
-      hx = grid_.CellX(pose.x + dir.x * range);
-      hy = grid_.CellY(pose.y + dir.y * range);
-      if (grid_.Contains(hx, hy)) {
-        Add(hx, hy, params_.hit_logodds);
-        if (range <= params_.latch_range_m && logodds_.Get(hx, hy) != kLatched) {
-          const bool was_known = logodds_.Get(hx, hy) > params_.occupied_logodds || logodds_.Get(hx, hy) < params_.free_logodds;
-          Touch(hx, hy);
-          logodds_.Mutable(hx, hy) = kLatched;
-          if (!was_known) ++known_count_;
-        }
-      }
-    }
-    if ((ix != hx || iy != hy) && range > trace && !is_hit(ix, iy) &&
-        (logodds_.Get(ix, iy) <= params_.occupied_logodds || through_core(ix, iy)))
-      miss(ix, iy);
   }
   // Believed coverage, by the definition of the metric itself (sim/coverage.h) applied to what
   // the robot has: a cell is covered once its centre lies within the coverage radius of the

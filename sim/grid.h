@@ -70,6 +70,19 @@ class TiledGrid {
     }
     return (*tile)[CellInTile(ix, iy)];
   }
+  // Copies the cells x0..x1 of row y into out (a tile's stretch at a time).
+  void CopyRow(int x0, int x1, int y, T* out) const {
+    for (int x = x0; x <= x1;) {
+      const int end = std::min(x1, x | (kTile - 1));  // the last cell of this tile in the row
+      const auto& tile = tiles_[TileIndex(x, y)];
+      if (tile)
+        std::copy_n(tile->data() + CellInTile(x, y), end - x + 1, out);
+      else
+        std::fill_n(out, end - x + 1, fill_);
+      out += end - x + 1;
+      x = end + 1;
+    }
+  }
   // False when the tile holding the cell has never been written: every cell in it is the fill.
   bool TileWritten(int ix, int iy) const { return tiles_[TileIndex(ix, iy)] != nullptr; }
   // Number of tiles that hold storage (a measure of memory, not of content).

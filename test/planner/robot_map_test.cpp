@@ -5,7 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include "planner/controller.h"
 #include "sim/episode.h"
+#include "sim/scenario.h"
+#include "sim/world.h"
 #include "../sim/test_worlds.h"
 
 namespace mldm::planner {
@@ -70,6 +73,46 @@ TEST(RobotMap, SnapshotCopyIsIndependent) {
   EXPECT_GT(map.known_cells(), 100u);
   EXPECT_EQ(before.known_cells(), 0u);
   EXPECT_EQ(before.StateAt({16, 15}), CellState::kUnknown);
+}
+
+struct MapDigest {
+  std::size_t known = 0, seen = 0;
+  std::uint64_t hash = 1469598103934665603ull;  // FNV-1a over every cell's log-odds and coverage
+};
+
+MapDigest WanderAndDigest(const char* scenario, std::uint64_t seed, double seconds) {
+  const sim::World world(sim::LoadScenario(scenario), sim::SimParams{});
+  const auto& sc = world.scenario();
+  RobotMap map(sc.bounds_min - sim::Vec2{2, 2}, sc.bounds_max + sim::Vec2{2, 2}, MapParams{});
+  WanderController driver(seed, world.params().robot);
+  sim::EpisodeState state = sim::Reset(world, seed);
+  bool scanned = true;
+  while (state.time_s(world) < seconds) {
+    if (scanned) map.Integrate(state.estimated_pose, state.scan, world.params().lidar.range_m);
+    scanned = sim::Step(world, state, driver.Command(world, state, scanned)).scanned;
+  }
+  MapDigest d{map.known_cells(), map.seen_cells()};
+  const auto& g = map.grid();
+  for (int y = 0; y < g.ny; ++y)
+    for (int x = 0; x < g.nx; ++x) {
+      d.hash = (d.hash ^ static_cast<std::uint8_t>(map.LogOdds(x, y))) * 1099511628211ull;
+      d.hash = (d.hash ^ static_cast<std::uint8_t>(map.Seen(x, y))) * 1099511628211ull;
+    }
+  return d;
+}
+
+TEST(RobotMap, AnEpisodesMapIsExactlyAsRecorded) {
+  // Every cell's log-odds and believed coverage after 5 minutes of wandering (measured scans,
+  // estimated poses, latching), as digests recorded when the map integration last changed on
+  // purpose: speed work must leave them bit for bit the same.
+  const MapDigest maze = WanderAndDigest("maze", 2, 300.0);
+  EXPECT_EQ(maze.known, 4362u);
+  EXPECT_EQ(maze.seen, 2895u);
+  EXPECT_EQ(maze.hash, 2620292146322985890ull);
+  const MapDigest cave = WanderAndDigest("cave", 2, 300.0);
+  EXPECT_EQ(cave.known, 4569u);
+  EXPECT_EQ(cave.seen, 3181u);
+  EXPECT_EQ(cave.hash, 15142461604655664310ull);
 }
 
 }  // namespace
