@@ -14,6 +14,20 @@ LocalIrm::LocalIrm(const RobotMap& map, const CostGrid& costs, sim::Vec2 center,
   cells_.assign(grid_.size(), {});
   const sim::GridSpec& mg = map.grid();
   const int per = std::max(1, static_cast<int>(std::lround(p.cell_m / mg.resolution_m)));
+  // The cost grid is a window of the map at the map's resolution, so a map cell's risk is read
+  // by index (its centre lies in the window cell offset by the window's origin), which is what
+  // RiskAt finds from the centre; when the grids are not so aligned, RiskAt it is.
+  const sim::GridSpec& cg = costs.grid();
+  const int ox = static_cast<int>(std::lround((cg.origin.x - mg.origin.x) / mg.resolution_m));
+  const int oy = static_cast<int>(std::lround((cg.origin.y - mg.origin.y) / mg.resolution_m));
+  const bool aligned = cg.resolution_m == mg.resolution_m && cg.nx > 0 && cg.ny > 0 &&
+                       cg.CellX(mg.Center(ox, 0).x) == 0 && cg.CellX(mg.Center(ox + cg.nx - 1, 0).x) == cg.nx - 1 &&
+                       cg.CellY(mg.Center(0, oy).y) == 0 && cg.CellY(mg.Center(0, oy + cg.ny - 1).y) == cg.ny - 1;
+  auto risk_of = [&](int mx, int my) {
+    if (!aligned) return costs.RiskAt(mg.Center(mx, my));
+    const int x = mx - ox, y = my - oy;
+    return cg.Contains(x, y) ? costs.Risk(x, y) : 0.0f;
+  };
   for (int y = 0; y < grid_.ny; ++y)
     for (int x = 0; x < grid_.nx; ++x) {
       LocalCell& cell = cells_[grid_.Index(x, y)];
@@ -30,7 +44,7 @@ LocalIrm::LocalIrm(const RobotMap& map, const CostGrid& costs, sim::Vec2 center,
           if (st == CellState::kOccupied) cell.opaque = true;
           else if (!map.Seen(mx, my)) (st == CellState::kFree ? free_unseen : unknown)++;
           known_free += st == CellState::kFree;
-          risk = std::max(risk, costs.RiskAt(mg.Center(mx, my)));
+          risk = std::max(risk, risk_of(mx, my));
         }
       // Unknown space counts as coverable only in cells clear of walls that the map also knows
       // free space in (the edge of the known): the unknown inside or behind a wall can never be
@@ -78,28 +92,40 @@ std::vector<ViewCell> ViewStencil(double radius_m, double cell_m) {
 }
 
 // The cells in view of each local cell (and their uncovered area), in stencil order, worked out
-// once per search: the beam search asks the same cells many times over.
+// once per search: the beam search asks the same cells many times over. Kept in one pool, each
+// cell's list contiguous.
 class ViewMemo {
  public:
+  struct List {
+    const std::pair<int, float>* begin_;
+    const std::pair<int, float>* end_;
+    const std::pair<int, float>* begin() const { return begin_; }
+    const std::pair<int, float>* end() const { return end_; }
+  };
   ViewMemo(const LocalIrm& irm, const std::vector<ViewCell>& stencil)
-      : irm_(irm), stencil_(stencil), lists_(irm.grid().size()), done_(irm.grid().size(), 0) {}
-  const std::vector<std::pair<int, float>>& At(int x, int y) {
+      : irm_(irm), stencil_(stencil), first_(irm.grid().size(), -1), count_(irm.grid().size(), 0) {
+    pool_.reserve(irm.grid().size() * 8);
+  }
+  List At(int x, int y) {
     const sim::GridSpec& g = irm_.grid();
     const std::size_t at = g.Index(x, y);
-    if (done_[at]) return lists_[at];
-    done_[at] = 1;
-    for (const ViewCell& v : stencil_) {
-      const int cx = x + v.dx, cy = y + v.dy;
-      if (!g.Contains(cx, cy)) continue;
-      bool visible = true;
-      for (const auto& [bx, by] : v.between)
-        if (g.Contains(x + bx, y + by) && irm_.At(x + bx, y + by).opaque) {
-          visible = false;
-          break;
-        }
-      if (visible) lists_[at].emplace_back(static_cast<int>(g.Index(cx, cy)), irm_.At(cx, cy).uncovered_m2);
+    if (first_[at] < 0) {
+      first_[at] = static_cast<std::int32_t>(pool_.size());
+      for (const ViewCell& v : stencil_) {
+        const int cx = x + v.dx, cy = y + v.dy;
+        if (!g.Contains(cx, cy)) continue;
+        bool visible = true;
+        for (const auto& [bx, by] : v.between)
+          if (g.Contains(x + bx, y + by) && irm_.At(x + bx, y + by).opaque) {
+            visible = false;
+            break;
+          }
+        if (visible) pool_.emplace_back(static_cast<int>(g.Index(cx, cy)), irm_.At(cx, cy).uncovered_m2);
+      }
+      count_[at] = static_cast<std::int32_t>(pool_.size()) - first_[at];
     }
-    return lists_[at];
+    const std::pair<int, float>* b = pool_.data() + first_[at];
+    return {b, b + count_[at]};
   }
   // The uncovered area in view of (x, y) not yet in `collected`, which it marks; Peek leaves
   // `collected` as it is (scoring a move before taking it).
@@ -122,12 +148,18 @@ class ViewMemo {
  private:
   const LocalIrm& irm_;
   const std::vector<ViewCell>& stencil_;
-  std::vector<std::vector<std::pair<int, float>>> lists_;
-  std::vector<std::uint8_t> done_;
+  std::vector<std::pair<int, float>> pool_;
+  std::vector<std::int32_t> first_, count_;  // each cell's list in the pool (-1: not yet worked out)
+};
+
+// A beam's path is a chain of nodes (shared by the beams that extend it), so keeping a beam
+// copies no path.
+struct PathNode {
+  int cell, parent;  // parent -1: the start
 };
 
 struct Beam {
-  std::vector<int> cells;  // path, as local-grid indices
+  int node = 0;            // the path's last node
   CellSet collected;       // cells whose uncovered area this path has already counted
   CellSet visited;
   double value = 0.0;      // discounted reward so far
@@ -165,28 +197,31 @@ LocalPolicy SolveLocalPolicy(const LocalIrm& irm, sim::Vec2 robot, const LocalPo
   const int sx = g.CellX(robot.x), sy = g.CellY(robot.y);
   if (!g.Contains(sx, sy) || static_cast<int>(g.size()) > kMaxCells) return out;
   const auto stencil = ViewStencil(p.view_radius_m, g.resolution_m);
+  std::vector<PathNode> nodes{{static_cast<int>(g.Index(sx, sy)), -1}};
   Beam start;
-  start.cells.push_back(static_cast<int>(g.Index(sx, sy)));
-  start.visited.set(start.cells[0]);
+  start.visited.set(static_cast<std::size_t>(nodes[0].cell));
   // What the robot sees from where it stands is not the policy's doing: count it as collected.
   ViewMemo memo(irm, stencil);
   memo.Gain(sx, sy, start.collected);
-  std::vector<Beam> beams{start};
+  std::vector<Beam> beams{start}, next;
   constexpr int kDx[8] = {1, 0, -1, 0, 1, -1, -1, 1}, kDy[8] = {0, 1, 0, -1, 1, 1, -1, -1};
+  // Score every extension without copying its beam, keep the best, and only then build the
+  // kept beams. The best are those of a stable sort by value, best first (the fixed action
+  // order among equal values): a partial sort by (value, position in the list) gives the same.
+  struct Move {
+    double value, risk;
+    int parent, cell;  // cell -1: the parent ends here (a dead end)
+    int order;         // position in the list of moves
+  };
+  std::vector<Move> moves;
+  moves.reserve(static_cast<std::size_t>(p.beam_width) * 8 + 8);
   double discount = 1.0;
   for (int t = 1; t <= p.horizon; ++t) {
     discount *= p.discount;
-    // Score every extension without copying its beam, keep the best (a stable sort keeps the
-    // fixed action order among equal values), and only then build the kept beams.
-    struct Move {
-      double value, risk;
-      int parent, cell;  // cell -1: the parent ends here (a dead end)
-    };
-    std::vector<Move> moves;
-    moves.reserve(beams.size() * 8);
+    moves.clear();
     for (std::size_t bi = 0; bi < beams.size(); ++bi) {
       const Beam& b = beams[bi];
-      const int cur = b.cells.back();
+      const int cur = nodes[static_cast<std::size_t>(b.node)].cell;
       const int x = cur % g.nx, y = cur / g.nx;
       bool extended = false;
       for (int k = 0; k < 8; ++k) {
@@ -197,33 +232,39 @@ LocalPolicy SolveLocalPolicy(const LocalIrm& irm, sim::Vec2 robot, const LocalPo
         if (b.visited[ni]) continue;
         const double len = g.resolution_m * (k >= 4 ? std::sqrt(2.0) : 1.0);
         moves.push_back({b.value + discount * memo.Peek(nx, ny, b.collected),
-                         b.risk + 0.5 * (irm.At(x, y).risk + irm.At(nx, ny).risk) * len, static_cast<int>(bi), ni});
+                         b.risk + 0.5 * (irm.At(x, y).risk + irm.At(nx, ny).risk) * len, static_cast<int>(bi), ni,
+                         static_cast<int>(moves.size())});
         extended = true;
       }
-      if (!extended) moves.push_back({b.value, b.risk, static_cast<int>(bi), -1});
+      if (!extended) moves.push_back({b.value, b.risk, static_cast<int>(bi), -1, static_cast<int>(moves.size())});
     }
-    std::stable_sort(moves.begin(), moves.end(), [](const Move& a, const Move& b) { return a.value > b.value; });
-    if (static_cast<int>(moves.size()) > p.beam_width) moves.resize(static_cast<std::size_t>(p.beam_width));
-    std::vector<Beam> next;
-    next.reserve(moves.size());
+    const auto better = [](const Move& a, const Move& b) { return a.value != b.value ? a.value > b.value : a.order < b.order; };
+    const std::size_t keep = std::min(moves.size(), static_cast<std::size_t>(std::max(p.beam_width, 0)));
+    std::partial_sort(moves.begin(), moves.begin() + static_cast<std::ptrdiff_t>(keep), moves.end(), better);
+    moves.resize(keep);
+    next.clear();
     for (const Move& m : moves) {
-      Beam c = beams[static_cast<std::size_t>(m.parent)];
+      next.push_back(beams[static_cast<std::size_t>(m.parent)]);
+      Beam& c = next.back();
       if (m.cell >= 0) {
-        c.cells.push_back(m.cell);
+        nodes.push_back({m.cell, c.node});
+        c.node = static_cast<int>(nodes.size()) - 1;
         c.visited.set(static_cast<std::size_t>(m.cell));
         memo.Gain(m.cell % g.nx, m.cell / g.nx, c.collected);
       }
       c.value = m.value;
       c.risk = m.risk;
-      next.push_back(std::move(c));
     }
-    beams = std::move(next);
+    std::swap(beams, next);
   }
   const Beam& best = beams.front();
+  std::vector<int> cells;
+  for (int n = best.node; n >= 0; n = nodes[static_cast<std::size_t>(n)].parent) cells.push_back(nodes[static_cast<std::size_t>(n)].cell);
+  std::reverse(cells.begin(), cells.end());
   out.utility = best.value;
   out.risk = best.risk;
-  out.found = best.value >= p.min_reward_m2 && best.cells.size() > 1;
-  for (int c : best.cells) out.path.push_back(g.Center(c % g.nx, c / g.nx));
+  out.found = best.value >= p.min_reward_m2 && cells.size() > 1;
+  for (int c : cells) out.path.push_back(g.Center(c % g.nx, c / g.nx));
   // The goal: the first node by which most of the reward is collected and that is not at the
   // robot's feet; a path that loops back would otherwise end where it began.
   out.goal_index = out.path.size() - 1;
@@ -231,9 +272,9 @@ LocalPolicy SolveLocalPolicy(const LocalIrm& irm, sim::Vec2 robot, const LocalPo
     CellSet collected;
     memo.Gain(sx, sy, collected);
     double value = 0.0, weight = 1.0;
-    for (std::size_t i = 1; i < best.cells.size(); ++i) {
+    for (std::size_t i = 1; i < cells.size(); ++i) {
       weight *= p.discount;
-      const int c = best.cells[i];
+      const int c = cells[i];
       value += weight * memo.Gain(c % g.nx, c / g.nx, collected);
       if (value >= p.goal_share * best.value && sim::Norm(out.path[i] - robot) >= p.min_goal_distance_m) {
         out.goal_index = i;
