@@ -104,25 +104,68 @@ GridDistances Dijkstra(const CostGrid& costs, sim::Vec2 start) {
   for (int y = 0; y < g.ny; ++y)
     for (int x = 0; x < nx; ++x) padded[static_cast<std::size_t>(y + 1) * pw + (x + 1)] = costs.Cost(x, y);
   auto blocked = [&](std::ptrdiff_t p) { return !std::isfinite(padded[static_cast<std::size_t>(p)]); };
-  // A min-heap of (cost, cell): keys are unique (a cell is pushed again only at a strictly lower
-  // cost), so the order of pops is that of the keys whatever the heap's layout.
-  using Entry = std::pair<double, std::int32_t>;
-  thread_local std::vector<Entry> open;
-  open.clear();
+  // The open cells in a 4-ary min-heap by (cost, cell), each cell once, its key lowered as its
+  // cost falls. A cell's cost only falls, so (cost, cell) keys are unique, and the cells come out
+  // in the same order as from a heap of every (cost, cell) ever pushed with the stale ones
+  // skipped; a cell's cost never falls again once out (the costs are not negative).
+  struct Item {
+    double key;
+    std::int32_t cell;
+  };
+  thread_local std::vector<Item> heap;
+  thread_local std::vector<std::int32_t> slot;  // each cell's place in the heap, -1 when not in it
+  heap.clear();
+  slot.assign(g.size(), -1);
+  const auto less = [](const Item& a, const Item& b) { return a.key < b.key || (a.key == b.key && a.cell < b.cell); };
+  const auto up = [&](std::size_t i) {
+    const Item it = heap[i];
+    while (i > 0) {
+      const std::size_t parent = (i - 1) / 4;
+      if (!less(it, heap[parent])) break;
+      heap[i] = heap[parent];
+      slot[static_cast<std::size_t>(heap[i].cell)] = static_cast<std::int32_t>(i);
+      i = parent;
+    }
+    heap[i] = it;
+    slot[static_cast<std::size_t>(it.cell)] = static_cast<std::int32_t>(i);
+  };
+  const auto pop = [&]() {
+    const Item top = heap.front();
+    slot[static_cast<std::size_t>(top.cell)] = -1;
+    const Item last = heap.back();
+    heap.pop_back();
+    const std::size_t n = heap.size();
+    if (n > 0) {
+      std::size_t i = 0;
+      while (true) {
+        const std::size_t first = 4 * i + 1;
+        if (first >= n) break;
+        std::size_t best = first;
+        const std::size_t end = std::min(first + 4, n);
+        for (std::size_t j = first + 1; j < end; ++j)
+          if (less(heap[j], heap[best])) best = j;
+        if (!less(heap[best], last)) break;
+        heap[i] = heap[best];
+        slot[static_cast<std::size_t>(heap[i].cell)] = static_cast<std::int32_t>(i);
+        i = best;
+      }
+      heap[i] = last;
+      slot[static_cast<std::size_t>(last.cell)] = static_cast<std::int32_t>(i);
+    }
+    return top;
+  };
   const auto s0 = static_cast<std::int32_t>(g.Index(sx, sy));
   out.cost[s0] = out.length[s0] = 0.0;
-  open.push_back({0.0, s0});
+  heap.push_back({0.0, s0});
+  slot[static_cast<std::size_t>(s0)] = 0;
   constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
   std::ptrdiff_t offset[8];
   for (int k = 0; k < 8; ++k) offset[k] = kDx[k] + static_cast<std::ptrdiff_t>(kDy[k]) * pw;
   const double res = g.resolution_m;
   const double step_of[2] = {res * 1.0, res * std::numbers::sqrt2};
   const double half_step_of[2] = {step_of[0] * 0.5, step_of[1] * 0.5};
-  while (!open.empty()) {
-    std::pop_heap(open.begin(), open.end(), std::greater<>());
-    const auto [d, cell] = open.back();
-    open.pop_back();
-    if (d > out.cost[cell]) continue;
+  while (!heap.empty()) {
+    const auto [d, cell] = pop();
     const int x = cell % nx, y = cell / nx;
     const std::ptrdiff_t p = static_cast<std::ptrdiff_t>(y + 1) * pw + (x + 1);
     const float here = padded[static_cast<std::size_t>(p)];
@@ -140,8 +183,14 @@ GridDistances Dijkstra(const CostGrid& costs, sim::Vec2 start) {
         out.cost[n] = nd;
         out.length[n] = length_here + step_of[diagonal];
         out.parent[n] = cell;
-        open.push_back({nd, n});
-        std::push_heap(open.begin(), open.end(), std::greater<>());
+        const std::int32_t at = slot[static_cast<std::size_t>(n)];
+        if (at >= 0) {
+          heap[static_cast<std::size_t>(at)].key = nd;
+          up(static_cast<std::size_t>(at));
+        } else {
+          heap.push_back({nd, n});
+          up(heap.size() - 1);
+        }
       }
     }
   }
