@@ -41,6 +41,7 @@ class CostGrid {
   float Risk(int ix, int iy) const { return risk_[grid_.Index(ix, iy)]; }
   float RiskAt(sim::Vec2 p) const;
   float ClearanceAt(sim::Vec2 p) const;  // metres to the nearest occupied cell centre
+  float Clearance(int ix, int iy) const { return clearance_m_[grid_.Index(ix, iy)]; }  // of a cell in the window
   // Blocks every cell whose centre lies within radius_m of p (a place found impassable).
   void Block(sim::Vec2 p, double radius_m);
 

@@ -36,6 +36,9 @@ struct Problem {
   int evaluations = 0;
   // Scratch for the rollout.
   std::vector<double> x, y, th;
+  std::vector<double> gx, gy;   // d cost / d position, direct terms
+  std::vector<double> cos_phi, sin_phi;  // of each step's mid-point heading, for the gradient
+  bool penalize_limits = false;  // lbfgs: the acceleration limits as penalties
 };
 
 // Clearance and its gradient by bilinear interpolation of the cost grid's distance field.
@@ -44,10 +47,12 @@ double Clearance(const CostGrid& c, double px, double py, double& gx, double& gy
   const double fx = (px - g.origin.x) / g.resolution_m - 0.5, fy = (py - g.origin.y) / g.resolution_m - 0.5;
   const int ix = static_cast<int>(std::floor(fx)), iy = static_cast<int>(std::floor(fy));
   const double tx = fx - ix, ty = fy - iy;
+  // A cell's centre lies in that cell, so ClearanceAt(Center(x, y)) is the cell's own value.
+  const bool empty = g.nx <= 0 || g.ny <= 0;
   auto at = [&](int x, int y) -> double {
     x = std::clamp(x, 0, g.nx - 1);
     y = std::clamp(y, 0, g.ny - 1);
-    return std::min(c.ClearanceAt(g.Center(x, y)), 50.0f);
+    return std::min(empty ? c.ClearanceAt(g.Center(x, y)) : c.Clearance(x, y), 50.0f);
   };
   const double c00 = at(ix, iy), c10 = at(ix + 1, iy), c01 = at(ix, iy + 1), c11 = at(ix + 1, iy + 1);
   gx = ((1 - ty) * (c10 - c00) + ty * (c11 - c01)) / g.resolution_m;
@@ -67,14 +72,22 @@ double Objective(unsigned n, const double* u, double* grad, void* data) {
   pb.x[0] = pb.start.x;
   pb.y[0] = pb.start.y;
   pb.th[0] = pb.start.theta;
+  pb.cos_phi.resize(static_cast<std::size_t>(N));
+  pb.sin_phi.resize(static_cast<std::size_t>(N));
   for (int k = 0; k < N; ++k) {
     const double phi = pb.th[k] + 0.5 * w[k] * dt;
-    pb.x[k + 1] = pb.x[k] + v[k] * std::cos(phi) * dt;
-    pb.y[k + 1] = pb.y[k] + v[k] * std::sin(phi) * dt;
+    const double c = std::cos(phi), s = std::sin(phi);
+    pb.cos_phi[static_cast<std::size_t>(k)] = c;
+    pb.sin_phi[static_cast<std::size_t>(k)] = s;
+    pb.x[k + 1] = pb.x[k] + v[k] * c * dt;
+    pb.y[k + 1] = pb.y[k] + v[k] * s * dt;
     pb.th[k + 1] = pb.th[k] + w[k] * dt;
   }
   double cost = 0.0;
-  std::vector<double> gx(N + 1, 0.0), gy(N + 1, 0.0);  // d cost / d position, direct terms
+  std::vector<double>& gx = pb.gx;
+  std::vector<double>& gy = pb.gy;
+  gx.assign(static_cast<std::size_t>(N + 1), 0.0);
+  gy.assign(static_cast<std::size_t>(N + 1), 0.0);
   for (int k = 1; k <= N; ++k) {
     const double ex = pb.x[k] - pb.ref[k].x, ey = pb.y[k] - pb.ref[k].y;
     cost += p.w_track * (ex * ex + ey * ey);
@@ -91,7 +104,7 @@ double Objective(unsigned n, const double* u, double* grad, void* data) {
       }
     }
   }
-  const bool penalize_limits = p.algorithm == "lbfgs";
+  const bool penalize_limits = pb.penalize_limits;
   const double dv_max = pb.robot->max_accel_mps2 * dt, dw_max = pb.robot->max_turn_accel_rps2 * dt;
   auto excess = [](double d, double limit) { return std::max(0.0, std::fabs(d) - limit) * (d < 0 ? -1.0 : 1.0); };
   for (int k = 0; k < N; ++k) {
@@ -108,8 +121,7 @@ double Objective(unsigned n, const double* u, double* grad, void* data) {
     for (int k = N - 1; k >= 0; --k) {
       ax += gx[k + 1];
       ay += gy[k + 1];
-      const double phi = pb.th[k] + 0.5 * w[k] * dt;
-      const double c = std::cos(phi), s = std::sin(phi);
+      const double c = pb.cos_phi[static_cast<std::size_t>(k)], s = pb.sin_phi[static_cast<std::size_t>(k)];
       grad[k] += (ax * c + ay * s) * dt;
       const double dphi = (-ax * s + ay * c) * v[k] * dt;
       grad[N + k] += ath * dt + 0.5 * dt * dphi;
@@ -171,7 +183,7 @@ Problem MakeProblem(const KinoParams& p, const sim::RobotParams& robot, const si
                     const std::vector<sim::Vec2>& path, const CostGrid* costs) {
   const int N = p.steps;
   Problem pb{&p, &robot, start, v0, w0, {}, costs, 0, std::vector<double>(N + 1), std::vector<double>(N + 1),
-             std::vector<double>(N + 1)};
+             std::vector<double>(N + 1), {}, {}, {}, {}, p.algorithm == "lbfgs"};
   pb.ref.resize(N + 1);
   // The reference moves along x_A* from the path's start (the robot), its speed ramping from the
   // current speed to the reference speed at the acceleration limit: a straight path is then
