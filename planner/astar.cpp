@@ -26,26 +26,30 @@ CostGrid::CostGrid(const RobotMap& map, const sim::TerrainBelief& terrain, const
   const std::size_t n = grid_.size();
   std::vector<std::uint8_t> occupied(n, 0);
   std::vector<CellState> state(n);
-  for (int y = 0; y < grid_.ny; ++y)
-    for (int x = 0; x < grid_.nx; ++x) {
-      const CellState s = map.State(x0 + x, y0 + y);
-      state[grid_.Index(x, y)] = s;
-      occupied[grid_.Index(x, y)] = s == CellState::kOccupied;
-    }
+  if (grid_.nx > 0)
+    for (int y = 0; y < grid_.ny; ++y) map.StateRow(x0, x1, y0 + y, state.data() + grid_.Index(0, y));
+  for (std::size_t i = 0; i < n; ++i) occupied[i] = state[i] == CellState::kOccupied;
   clearance_m_ = sim::DistanceTransform(occupied, grid_.nx, grid_.ny);
   for (float& d : clearance_m_) d *= static_cast<float>(grid_.resolution_m);
   cost_.assign(n, kInf);
   risk_.assign(n, 0.0f);
   const sim::GridSpec& tg = terrain.grid();
   const bool cached = sensor == terrain.params();  // the belief keeps each cell's risk under its own parameters
+  // The terrain cell of a window cell's centre: its column depends on x alone, its row on y alone.
+  thread_local std::vector<int> terrain_x, terrain_y;
+  terrain_x.resize(static_cast<std::size_t>(grid_.nx));
+  terrain_y.resize(static_cast<std::size_t>(grid_.ny));
+  for (int x = 0; x < grid_.nx; ++x) terrain_x[static_cast<std::size_t>(x)] = tg.CellX(grid_.Center(x, 0).x);
+  for (int y = 0; y < grid_.ny; ++y) terrain_y[static_cast<std::size_t>(y)] = tg.CellY(grid_.Center(0, y).y);
   for (int y = 0; y < grid_.ny; ++y)
     for (int x = 0; x < grid_.nx; ++x) {
       const std::size_t i = grid_.Index(x, y);
-      const sim::Vec2 c = grid_.Center(x, y);
-      const int tx = tg.CellX(c.x), ty = tg.CellY(c.y);
+      const int tx = terrain_x[static_cast<std::size_t>(x)], ty = terrain_y[static_cast<std::size_t>(y)];
       double risk = p.unobserved_risk;
-      if (tg.Contains(tx, ty) && terrain.Observed(tx, ty))
-        risk = cached ? terrain.CachedRisk(tx, ty) : terrain.PerceivedRisk(tx, ty, sensor);
+      if (tg.Contains(tx, ty)) {
+        const sim::FeatureBelief b = terrain.At(tx, ty);
+        if (b.weight > 0.0f) risk = cached ? b.risk : terrain.PerceivedRisk(tx, ty, sensor);  // observed
+      }
       risk_[i] = static_cast<float>(risk);
       if (state[i] == CellState::kOccupied) continue;
       if (state[i] == CellState::kUnknown && !p.unknown_passable) continue;

@@ -33,6 +33,15 @@ CellState RobotMap::State(int ix, int iy) const {
   return CellState::kUnknown;
 }
 
+void RobotMap::StateRow(int x0, int x1, int iy, CellState* out) const {
+  thread_local std::vector<std::int8_t> row;
+  row.resize(static_cast<std::size_t>(std::max(0, x1 - x0 + 1)));
+  if (row.empty()) return;
+  logodds_.CopyRow(x0, x1, iy, row.data());
+  for (const std::int8_t l : row)
+    *out++ = l > params_.occupied_logodds ? CellState::kOccupied : l < params_.free_logodds ? CellState::kFree : CellState::kUnknown;
+}
+
 CellState RobotMap::StateAt(sim::Vec2 p) const { return State(grid_.CellX(p.x), grid_.CellY(p.y)); }
 
 void RobotMap::Set(int ix, int iy, CellState state) {

@@ -43,6 +43,8 @@ class RobotMap {
   const sim::GridSpec& grid() const { return grid_; }
   const MapParams& params() const { return params_; }
   CellState State(int ix, int iy) const;
+  // State(x, iy) for x = x0..x1 (all inside the map) into out, a row at a time.
+  void StateRow(int x0, int x1, int iy, CellState* out) const;
   CellState StateAt(sim::Vec2 p) const;
   int LogOdds(int ix, int iy) const { return logodds_.Get(ix, iy); }
   bool Seen(int ix, int iy) const { return seen_.Get(ix, iy) != 0; }
