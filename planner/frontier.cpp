@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
 
 namespace mldm::planner {
 
@@ -21,15 +22,30 @@ bool IsFrontierCell(const RobotMap& map, int x, int y, bool map_source) {
   return false;
 }
 
-// True when the straight line between cell centres a and b crosses no occupied cell.
-bool InView(const RobotMap& map, int ax, int ay, int bx, int by) {
-  const int n = std::max(std::abs(bx - ax), std::abs(by - ay));
-  for (int k = 1; k < n; ++k) {
-    const int x = ax + static_cast<int>(std::lround(static_cast<double>(bx - ax) * k / n));
-    const int y = ay + static_cast<int>(std::lround(static_cast<double>(by - ay) * k / n));
-    if (map.State(x, y) == CellState::kOccupied) return false;
+// In view: the straight line between the centres of cells a and b crosses no occupied cell,
+// the cells crossed being a + round((b - a) k / n) for k = 1..n-1, n = max(|bx - ax|, |by - ay|).
+// Those offsets, for every b within r cells of a, are worked out once per r and thread.
+struct ViewLines {
+  std::vector<std::int32_t> first;         // per (dx + r) + (dy + r) (2r + 1): its offsets' start
+  std::vector<std::pair<int, int>> cells;  // offsets from a, line after line
+};
+
+const ViewLines& LinesWithin(int r) {
+  thread_local std::map<int, ViewLines> tables;
+  auto [it, fresh] = tables.try_emplace(r);
+  ViewLines& v = it->second;
+  if (fresh) {
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx) {
+        v.first.push_back(static_cast<std::int32_t>(v.cells.size()));
+        const int n = std::max(std::abs(dx), std::abs(dy));
+        for (int k = 1; k < n; ++k)
+          v.cells.emplace_back(static_cast<int>(std::lround(static_cast<double>(dx) * k / n)),
+                               static_cast<int>(std::lround(static_cast<double>(dy) * k / n)));
+      }
+    v.first.push_back(static_cast<std::int32_t>(v.cells.size()));
   }
-  return true;
+  return v;
 }
 
 }  // namespace
@@ -40,6 +56,7 @@ double ViewGain(const RobotMap& map, sim::Vec2 p, double radius_m, bool unknown_
   const sim::GridSpec& g = map.grid();
   const int r = static_cast<int>(std::ceil(radius_m / g.resolution_m));
   const int cx = g.CellX(p.x), cy = g.CellY(p.y);
+  const ViewLines& lines = LinesWithin(r);
   int unknown = 0;
   for (int y = cy - r; y <= cy + r; ++y)
     for (int x = cx - r; x <= cx + r; ++x) {
@@ -47,7 +64,17 @@ double ViewGain(const RobotMap& map, sim::Vec2 p, double radius_m, bool unknown_
       const sim::Vec2 c = g.Center(x, y);
       if (sim::Norm(c - p) > radius_m || map.State(x, y) == CellState::kOccupied) continue;
       if (unknown_only ? map.State(x, y) != CellState::kUnknown : map.Seen(x, y)) continue;
-      if (InView(map, cx, cy, x, y)) ++unknown;
+      // In view: no occupied cell on the line between the centres.
+      const std::size_t line = static_cast<std::size_t>(y - cy + r) * (2 * r + 1) + (x - cx + r);
+      bool visible = true;
+      for (std::int32_t k = lines.first[line]; k < lines.first[line + 1]; ++k) {
+        const auto [ox, oy] = lines.cells[static_cast<std::size_t>(k)];
+        if (map.State(cx + ox, cy + oy) == CellState::kOccupied) {
+          visible = false;
+          break;
+        }
+      }
+      if (visible) ++unknown;
     }
   return unknown * g.CellArea();
 }

@@ -262,9 +262,14 @@ GlobalIrm::Paths GlobalIrm::ShortestPathsFrom(const RobotMap& map, sim::Vec2 fro
             std::vector<int>(n, -1)};
   using Entry = std::pair<double, int>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
-  auto in_window = [&](sim::Vec2 q) {
-    return costs && costs->grid().Contains(costs->grid().CellX(q.x), costs->grid().CellY(q.y));
-  };
+  // Whether each node lies in the cost grid's window, worked out once (edges ask it of both ends).
+  thread_local std::vector<std::uint8_t> inside;
+  inside.assign(n, 0);
+  if (costs)
+    for (const auto& node : nodes_)
+      inside[static_cast<std::size_t>(node.id)] =
+          costs->grid().Contains(costs->grid().CellX(node.p.x), costs->grid().CellY(node.p.y));
+  auto in_window = [&](int id) { return inside[static_cast<std::size_t>(id)] != 0; };
   for (const auto& node : nodes_) {
     if (!node.alive) continue;
     if (costs && distances) {
@@ -302,7 +307,7 @@ GlobalIrm::Paths GlobalIrm::ShortestPathsFrom(const RobotMap& map, sim::Vec2 fro
       if (!nodes_[other].alive) continue;
       // Inside the window the grid decides reachability: straight edges there are not trusted,
       // grid edges are (they were measured along grid paths, which may leave the window).
-      if (costs && !e.grid && in_window(nodes_[id].p) && in_window(nodes_[other].p)) continue;
+      if (costs && !e.grid && in_window(id) && in_window(other)) continue;
       // Straight edges: lengths from the nodes' current positions (frontier nodes move as
       // frontiers recede); grid edges: the grid path's length, never shorter than the line.
       const double line = sim::Norm(nodes_[other].p - nodes_[id].p);
