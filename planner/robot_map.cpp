@@ -163,7 +163,10 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
       while (grid_.Contains(ix, iy)) {
         const double t_next = std::min(t_max_x, t_max_y);
         if (t_next >= trace) break;  // the return (or the trace limit) lies in this cell
-        if (!(fl[k] & kHit) && (lo[k] <= occupied || through_core(ix, iy))) {
+        // Most cells a walk crosses were cleared by an earlier beam: nothing more can happen to
+        // them in this scan (unless latched), so they are passed over at once.
+        const std::uint8_t f = fl[k];
+        if (!(f & kHit) && (!(f & kMissed) || lo[k] == kLatched) && (lo[k] <= occupied || through_core(ix, iy))) {
           // A latched cell is cleared only by close-range evidence, as it was made.
           if (lo[k] == kLatched && t_next <= params_.latch_range_m) {
             lo[k] = static_cast<std::int8_t>(clamp);
@@ -174,13 +177,15 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
           }
           miss(k);
         }
-        // The next cell: across the nearer of the two boundaries.
+        // The next cell: across the nearer of the two boundaries (both sums formed, one kept:
+        // no branch, and the boundaries stay in registers).
         const bool across_x = t_max_x < t_max_y;
+        const double next_x = t_max_x + t_dx, next_y = t_max_y + t_dy;
         ix += across_x ? step_x : 0;
         iy += across_x ? 0 : step_y;
         k += across_x ? static_cast<std::ptrdiff_t>(step_x) : row_step;
-        double& t = across_x ? t_max_x : t_max_y;
-        t += across_x ? t_dx : t_dy;
+        t_max_x = across_x ? next_x : t_max_x;
+        t_max_y = across_x ? t_max_y : next_y;
       }
       if (!grid_.Contains(ix, iy)) continue;
       ended_inside[static_cast<std::size_t>(i)] = 1;
