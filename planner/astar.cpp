@@ -61,6 +61,41 @@ CostGrid::CostGrid(const RobotMap& map, const sim::TerrainBelief& terrain, const
       if (state[i] == CellState::kUnknown) mult *= p.unknown_cost;
       cost_[i] = static_cast<float>(mult);
     }
+  MakeSearchTables();
+}
+
+namespace {
+// The searches' 8 directions, in the order they take them.
+constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+}  // namespace
+
+void CostGrid::MakeSearchTables() {
+  const int nx = grid_.nx, ny = grid_.ny, pw = nx + 2;
+  if (nx <= 0 || ny <= 0) {
+    padded_.clear();
+    moves_.clear();
+    return;
+  }
+  const std::size_t size = static_cast<std::size_t>(pw) * (ny + 2);
+  padded_.assign(size, kInf);
+  for (int y = 0; y < ny; ++y)
+    std::copy_n(cost_.data() + grid_.Index(0, y), nx, padded_.data() + static_cast<std::size_t>(y + 1) * pw + 1);
+  // Row by row (the compiler vectorizes it): the bits follow kDx / kDy.
+  std::vector<std::uint8_t> open(size);
+  for (std::size_t i = 0; i < size; ++i) open[i] = std::isfinite(padded_[i]) ? 1 : 0;
+  moves_.assign(size, 0);
+  for (int y = 1; y <= ny; ++y) {
+    const std::uint8_t* c = open.data() + static_cast<std::size_t>(y) * pw;
+    const std::uint8_t* up = c + pw;
+    const std::uint8_t* down = c - pw;
+    std::uint8_t* m = moves_.data() + static_cast<std::size_t>(y) * pw;
+    for (int x = 1; x <= nx; ++x) {
+      const std::uint8_t e = c[x + 1], w = c[x - 1], n = up[x], s = down[x];
+      m[x] = static_cast<std::uint8_t>(e | (w << 1) | (n << 2) | (s << 3) | ((up[x + 1] & e & n) << 4) |
+                                       ((down[x + 1] & e & s) << 5) | ((up[x - 1] & w & n) << 6) |
+                                       ((down[x - 1] & w & s) << 7));
+    }
+  }
 }
 
 float CostGrid::RiskAt(sim::Vec2 p) const {
@@ -79,6 +114,7 @@ void CostGrid::Block(sim::Vec2 p, double radius_m) {
   for (int y = cy - r; y <= cy + r; ++y)
     for (int x = cx - r; x <= cx + r; ++x)
       if (grid_.Contains(x, y) && sim::Norm(grid_.Center(x, y) - p) <= radius_m) cost_[grid_.Index(x, y)] = kInf;
+  MakeSearchTables();
 }
 
 double PathRisk(const CostGrid& costs, const std::vector<sim::Vec2>& path) {
@@ -100,14 +136,10 @@ GridDistances Dijkstra(const CostGrid& costs, sim::Vec2 start) {
                     std::vector<std::int32_t>(g.size(), -1)};
   const int sx = g.CellX(start.x), sy = g.CellY(start.y);
   if (!g.Contains(sx, sy)) return out;
-  // The costs with a blocked border one cell wide, so that neighbours need no bounds check:
-  // padded index (x + 1) + (y + 1) * pw.
+  // The padded costs and each cell's allowed moves (CostGrid::MakeSearchTables).
   const int nx = g.nx, pw = nx + 2;
-  thread_local std::vector<float> padded;
-  padded.assign(static_cast<std::size_t>(pw) * (g.ny + 2), kInf);
-  for (int y = 0; y < g.ny; ++y)
-    for (int x = 0; x < nx; ++x) padded[static_cast<std::size_t>(y + 1) * pw + (x + 1)] = costs.Cost(x, y);
-  auto blocked = [&](std::ptrdiff_t p) { return !std::isfinite(padded[static_cast<std::size_t>(p)]); };
+  const std::vector<float>& padded = costs.padded_costs();
+  const std::vector<std::uint8_t>& moves = costs.moves();
   // The open cells in a 4-ary min-heap by (cost, cell), each cell once, its key lowered as its
   // cost falls. A cell's cost only falls, so (cost, cell) keys are unique, and the cells come out
   // in the same order as from a heap of every (cost, cell) ever pushed with the stale ones
@@ -162,9 +194,11 @@ GridDistances Dijkstra(const CostGrid& costs, sim::Vec2 start) {
   out.cost[s0] = out.length[s0] = 0.0;
   heap.push_back({0.0, s0});
   slot[static_cast<std::size_t>(s0)] = 0;
-  constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  std::ptrdiff_t offset[8];
-  for (int k = 0; k < 8; ++k) offset[k] = kDx[k] + static_cast<std::ptrdiff_t>(kDy[k]) * pw;
+  std::ptrdiff_t offset[8], cell_offset[8];
+  for (int k = 0; k < 8; ++k) {
+    offset[k] = kDx[k] + static_cast<std::ptrdiff_t>(kDy[k]) * pw;
+    cell_offset[k] = kDx[k] + static_cast<std::ptrdiff_t>(kDy[k]) * nx;
+  }
   const double res = g.resolution_m;
   const double step_of[2] = {res * 1.0, res * std::numbers::sqrt2};
   const double half_step_of[2] = {step_of[0] * 0.5, step_of[1] * 0.5};
@@ -175,14 +209,14 @@ GridDistances Dijkstra(const CostGrid& costs, sim::Vec2 start) {
     const float here = padded[static_cast<std::size_t>(p)];
     const bool here_blocked = !std::isfinite(here);  // only the start may be
     const double length_here = out.length[cell];
-    for (int k = 0; k < 8; ++k) {
+    // The allowed moves in order of k, lowest bit first.
+    for (unsigned bits = moves[static_cast<std::size_t>(p)]; bits != 0; bits &= bits - 1) {
+      const int k = __builtin_ctz(bits);
       const std::ptrdiff_t q = p + offset[k];
-      if (blocked(q)) continue;
       const bool diagonal = k >= 4;
-      if (diagonal && (blocked(p + kDx[k]) || blocked(p + static_cast<std::ptrdiff_t>(kDy[k]) * pw))) continue;
       const float there = padded[static_cast<std::size_t>(q)];
       const double nd = d + half_step_of[diagonal] * (there + (here_blocked ? there : here));
-      const auto n = static_cast<std::int32_t>(cell + kDx[k] + kDy[k] * nx);
+      const auto n = static_cast<std::int32_t>(cell + cell_offset[k]);
       if (nd < out.cost[n]) {
         out.cost[n] = nd;
         out.length[n] = length_here + step_of[diagonal];
@@ -247,9 +281,12 @@ std::optional<AstarResult> Astar(const CostGrid& costs, sim::Vec2 start, sim::Ve
   if (!g.Contains(sx, sy) || costs.Blocked(gx, gy)) return std::nullopt;
   const double res = g.resolution_m;
   const std::size_t n = g.size();
-  std::vector<double> best(n, std::numeric_limits<double>::infinity());
-  std::vector<std::int32_t> parent(n, -1);
-  std::vector<std::uint8_t> closed(n, 0);
+  thread_local std::vector<double> best;
+  thread_local std::vector<std::int32_t> parent;
+  thread_local std::vector<std::uint8_t> closed;
+  best.assign(n, std::numeric_limits<double>::infinity());
+  parent.assign(n, -1);
+  closed.assign(n, 0);
   auto h = [&](int x, int y) {
     const double dx = std::abs(x - gx), dy = std::abs(y - gy);
     return res * (std::max(dx, dy) + (std::numbers::sqrt2 - 1.0) * std::min(dx, dy));
@@ -261,34 +298,49 @@ std::optional<AstarResult> Astar(const CostGrid& costs, sim::Vec2 start, sim::Ve
     // Ties broken by cell index so that the search order never depends on the heap's layout.
     bool operator>(const Entry& o) const { return f != o.f ? f > o.f : cell > o.cell; }
   };
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  // The open list as std::priority_queue keeps it (push_back and push_heap, pop_heap and
+  // pop_back, with the same comparison), in a vector kept between calls.
+  thread_local std::vector<Entry> open;
+  open.clear();
+  const auto push = [&](const Entry& entry) {
+    open.push_back(entry);
+    std::push_heap(open.begin(), open.end(), std::greater<>());
+  };
   const auto start_cell = static_cast<std::int32_t>(g.Index(sx, sy));
   const auto goal_cell = static_cast<std::int32_t>(g.Index(gx, gy));
   best[start_cell] = 0.0f;
-  open.push({h(sx, sy), 0.0, start_cell});
+  push({h(sx, sy), 0.0, start_cell});
   AstarResult result;
-  constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  // The padded costs and each cell's allowed moves (CostGrid::MakeSearchTables).
+  const int pw = g.nx + 2;
+  const std::vector<float>& padded = costs.padded_costs();
+  const std::vector<std::uint8_t>& moves = costs.moves();
+  const double step_of[2] = {res * 1.0, res * std::numbers::sqrt2};
+  const double half_step_of[2] = {step_of[0] * 0.5, step_of[1] * 0.5};
   while (!open.empty()) {
-    const Entry e = open.top();
-    open.pop();
+    std::pop_heap(open.begin(), open.end(), std::greater<>());
+    const Entry e = open.back();
+    open.pop_back();
     if (closed[e.cell]) continue;
     closed[e.cell] = 1;
     ++result.expansions;
     if (e.cell == goal_cell) break;
     const int x = e.cell % g.nx, y = e.cell / g.nx;
-    for (int k = 0; k < 8; ++k) {
+    const std::size_t p = static_cast<std::size_t>(y + 1) * pw + (x + 1);
+    const float here = padded[p];
+    const bool here_blocked = !std::isfinite(here);  // only the start may be
+    for (unsigned bits = moves[p]; bits != 0; bits &= bits - 1) {
+      const int k = __builtin_ctz(bits);
       const int nx = x + kDx[k], ny = y + kDy[k];
-      if (costs.Blocked(nx, ny)) continue;
-      const bool diagonal = k >= 4;
-      if (diagonal && (costs.Blocked(x + kDx[k], y) || costs.Blocked(x, y + kDy[k]))) continue;
       const auto cell = static_cast<std::int32_t>(g.Index(nx, ny));
       if (closed[cell]) continue;
-      const double step = res * (diagonal ? std::numbers::sqrt2 : 1.0);
-      const double ng = e.g + step * 0.5 * (costs.Cost(nx, ny) + (costs.Blocked(x, y) ? costs.Cost(nx, ny) : costs.Cost(x, y)));
+      const bool diagonal = k >= 4;
+      const float there = padded[static_cast<std::size_t>(ny + 1) * pw + (nx + 1)];
+      const double ng = e.g + half_step_of[diagonal] * (there + (here_blocked ? there : here));
       if (ng < best[cell]) {
         best[cell] = ng;
         parent[cell] = e.cell;
-        open.push({ng + h(nx, ny), ng, cell});
+        push({ng + h(nx, ny), ng, cell});
       }
     }
   }

@@ -45,11 +45,22 @@ class CostGrid {
   // Blocks every cell whose centre lies within radius_m of p (a place found impassable).
   void Block(sim::Vec2 p, double radius_m);
 
+  // For the searches (Dijkstra, A*): the costs with a blocked border one cell wide, at padded
+  // index (x + 1) + (y + 1) * (nx + 2), so that neighbours need no bounds check; and per padded
+  // cell its allowed moves as bits k of the searches' 8 directions (into a cell not blocked,
+  // diagonally only when neither cell beside the move is blocked).
+  const std::vector<float>& padded_costs() const { return padded_; }
+  const std::vector<std::uint8_t>& moves() const { return moves_; }
+
  private:
+  void MakeSearchTables();
+
   sim::GridSpec grid_;
   std::vector<float> cost_;
   std::vector<float> risk_;
   std::vector<float> clearance_m_;
+  std::vector<float> padded_;
+  std::vector<std::uint8_t> moves_;
 };
 
 // J along a path through the cost grid: the sum over its segments of rho = risk x length, the
