@@ -69,11 +69,15 @@ struct Moment {
   std::unique_ptr<planner::Planner> stack;
   sim::EpisodeState state;
   sim::Vec2 robot;
+  planner::RobotMap map_before;  // the map one planning cycle (1 s) earlier
   Moment() {
     stack = std::make_unique<planner::Planner>(config, world, 1);
     state = sim::Reset(world, 1);
     bool scanned = true;
-    while (state.time_s(world) < 300.0) scanned = sim::Step(world, state, stack->Command(world, state, scanned)).scanned;
+    while (state.time_s(world) < 300.0) {
+      scanned = sim::Step(world, state, stack->Command(world, state, scanned)).scanned;
+      if (state.time_s(world) < 299.0) map_before = stack->map();
+    }
     robot = state.estimated_pose.position();
   }
   planner::CostGrid Costs() const {
@@ -95,12 +99,29 @@ void BM_Cycle_CostGrid(benchmark::State& st) {
 BENCHMARK(BM_Cycle_CostGrid)->Unit(benchmark::kMicrosecond);
 
 void BM_Cycle_Frontiers(benchmark::State& st) {
+  // A full extraction over the whole map (ExtractFrontiers).
   const Moment& m = At();
   std::size_t n = 0;
   for (auto _ : st) n += planner::ExtractFrontiers(m.stack->map(), m.config.frontier).size();
   st.counters["frontiers"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_Cycle_Frontiers)->Unit(benchmark::kMicrosecond);
+
+void BM_Cycle_FrontiersCached(benchmark::State& st) {
+  // As the planner extracts them, with FrontierCache: each extraction alternates between the
+  // map one cycle earlier and the current one, so it redoes what one cycle of scans changed.
+  const Moment& m = At();
+  planner::FrontierCache cache;
+  cache.Extract(m.map_before, m.config.frontier);
+  std::size_t n = 0;
+  bool now = true;
+  for (auto _ : st) {
+    n += cache.Extract(now ? m.stack->map() : m.map_before, m.config.frontier).size();
+    now = !now;
+  }
+  st.counters["frontiers"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_Cycle_FrontiersCached)->Unit(benchmark::kMicrosecond);
 
 void BM_Cycle_Dijkstra(benchmark::State& st) {
   const Moment& m = At();
