@@ -1,7 +1,11 @@
 # Campaigns on top of ast/: the robot under stress (the bridge between planner/ and ast/), case
 # files, and (issues 5 and 6) searches and estimators.
 add_library(mldm_search
+  campaign.cpp
   case.cpp
+  cluster.cpp
+  picture.cpp
+  report.cpp
   robot_case.cpp
   robot_system.cpp
   system.cpp

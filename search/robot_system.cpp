@@ -278,6 +278,15 @@ std::uint64_t RobotSystem::TrajectoryFingerprint() const { return state_->finger
 
 EventInfo RobotSystem::Event() const { return state_->event; }
 
+std::string RobotSystem::FailureState() const {
+  switch (state_->planner->active()) {
+    case planner::PolicyKind::kLocal: return "local";
+    case planner::PolicyKind::kGlobal: return "global";
+    case planner::PolicyKind::kNone: break;
+  }
+  return "none";
+}
+
 void RobotSystem::StartRecording() { record_ = true; }
 
 sim::EpisodeLog RobotSystem::Log() const {

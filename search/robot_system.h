@@ -86,6 +86,8 @@ class RobotSystem final : public System {
   void Restore(const ast::SimState& state) override;
   std::uint64_t TrajectoryFingerprint() const override;
   EventInfo Event() const override;
+  // The planner's active policy now: "local", "global" or "none".
+  std::string FailureState() const override;
 
   const sim::World& world() const { return *world_; }
   const sim::EpisodeState& episode() const;

@@ -31,6 +31,11 @@ class System : public ast::Simulation {
   virtual std::uint64_t TrajectoryFingerprint() const = 0;
   // The failure of the current episode, if one happened.
   virtual EventInfo Event() const = 0;
+  // What the system was doing when its failure happened, as a short word that campaigns
+  // cluster failures by (docs/SEARCH.md): the robot's active policy ("local", "global" or
+  // "none"), walk1d's side of the crossing ("up" or "down"). Read right after the failure's
+  // step; "" where a system has no such notion.
+  virtual std::string FailureState() const { return ""; }
 };
 
 // A fingerprint as case files write it: 16 lower-case hex digits.

@@ -36,6 +36,8 @@ class Walk1dSystem final : public System {
   std::uint64_t TrajectoryFingerprint() const override { return fingerprint_; }
   // time_s: the step (1-based) at which |x| reached the threshold; x: the walk's value then.
   EventInfo Event() const override { return event_; }
+  // "up" when the walk is at or above 0 (it crossed +threshold), "down" below.
+  std::string FailureState() const override { return walk_.x() >= 0.0 ? "up" : "down"; }
 
   const ast::Walk1dParams& params() const { return params_; }
   double x() const { return walk_.x(); }

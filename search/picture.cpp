@@ -1,0 +1,53 @@
+#include "search/picture.h"
+
+#include <cstdio>
+
+#include "search/robot_system.h"
+#include "search/walk1d_system.h"
+#include "sim/chart.h"
+
+namespace mldm::search {
+
+void DrawCase(System& system, const Case& c, const std::string& name, const std::string& out, sim::RenderOptions options) {
+  char what[256];
+  if (c.system.kind == "walk1d")
+    std::snprintf(what, sizeof what, "%s at step %g, x = %.2f, log-likelihood %.2f", c.trace.event_kind.c_str(),
+                  c.event.time_s, c.event.x, c.trace.log_likelihood);
+  else
+    std::snprintf(what, sizeof what, "%s at t = %.1f s, (%.1f, %.1f) m, log-likelihood %.2f", c.trace.event_kind.c_str(),
+                  c.event.time_s, c.event.x, c.event.y, c.trace.log_likelihood);
+  const std::string title = (options.title.empty() ? name : options.title) + ": " + what;
+  if (c.system.kind == "walk1d") {
+    auto& walk = dynamic_cast<Walk1dSystem&>(system);
+    sim::ChartSeries values{"x", {}, {}, {}, {}};
+    walk.Reset(c.trace.reset_seed);
+    values.x.push_back(0.0);
+    values.y.push_back(walk.x());
+    for (std::size_t t = 0; t < c.trace.actions.size(); ++t) {
+      const ast::StepResult r =
+          c.trace.proposals.empty() ? walk.Step(c.trace.actions[t]) : walk.StepUnder(c.trace.actions[t], c.trace.proposals[t]);
+      values.x.push_back(static_cast<double>(walk.t()));
+      values.y.push_back(walk.x());
+      if (r.done) break;
+    }
+    const double h = walk.params().horizon, th = walk.params().threshold;
+    sim::LineChart chart;
+    chart.title = title;
+    chart.x_label = "step";
+    chart.y_label = "x";
+    chart.series.push_back(std::move(values));
+    chart.series.push_back({"+threshold", {0.0, h}, {th, th}, {}, {}});
+    chart.series.push_back({"-threshold", {0.0, h}, {-th, -th}, {}, {}});
+    chart.series.push_back({"failure", {c.event.time_s, c.event.time_s}, {0.0, c.event.x}, {}, {}});
+    sim::WriteChart(chart, out);
+  } else {
+    auto& robot = dynamic_cast<RobotSystem&>(system);
+    robot.StartRecording();
+    ast::Replay(robot, c.trace);
+    const sim::EpisodeLog log = robot.Log();
+    options.title = title;
+    sim::Render(robot.world(), &log, out, options);
+  }
+}
+
+}  // namespace mldm::search

@@ -1,0 +1,20 @@
+// Pictures of cases: a robot case replayed with recording on and drawn as an episode
+// (sim::Render), a walk1d case as its walk against the step with the thresholds. Used by
+// `render CASE` and by campaign reports.
+#pragma once
+
+#include <string>
+
+#include "search/case.h"
+#include "search/system.h"
+#include "sim/render.h"
+
+namespace mldm::search {
+
+// Replays `c` on `system` (a fresh system of the case's kind, as MakeCaseSystem builds; a robot
+// system is switched to recording) and draws it to `out` (.png or .svg). The title is
+// `options.title` (or `name` when that is empty) followed by the failure's kind, time, place
+// and log-likelihood.
+void DrawCase(System& system, const Case& c, const std::string& name, const std::string& out, sim::RenderOptions options = {});
+
+}  // namespace mldm::search
