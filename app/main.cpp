@@ -1,7 +1,8 @@
 // mldm-ast: the command line. Subcommands: explore (run one episode), render (draw a scenario,
 // an episode or a case), scenario (describe or export a scenario), evaluate (the planner
 // comparison), config, stress (search for failures, write cases), replay (check a case),
-// stress-compare (the solvers' progress over seeds). Bad input: one line, exit 2.
+// stress-compare (the solvers' progress over seeds), search (a campaign of many searches).
+// Bad input: one line, exit 2.
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -22,6 +23,7 @@
 #include "sim/world.h"
 #include "search/configuration.h"
 #include "app/evaluate.h"
+#include "app/search.h"
 #include "app/stress.h"
 
 namespace {
@@ -263,6 +265,26 @@ int main(int argc, char** argv) {
   compare->add_option("--table", cmp.table, "Also write the Markdown table here");
   compare->add_flag("--json", cmp.json, "Print one JSON object");
 
+  SearchArgs se;
+  auto* search_cmd = app.add_subcommand(
+      "search", "A failure-search campaign: many solver runs from one master seed, in parallel, clustered, checkpointed, with a report");
+  add_system(search_cmd, se);
+  search_cmd->add_option("--solver", se.solver, "mcts | random | cem (default mcts)")->check(CLI::IsMember({"mcts", "random", "cem"}));
+  search_cmd->add_option("--iterations", se.iterations, "Budget: iterations in all (repeatable: the same clusters whatever --threads)");
+  search_cmd->add_option("--hours", se.hours, "Budget: start trees until this much wall-clock time has passed");
+  search_cmd->add_option("--tree-iterations", se.tree_iterations, "Iterations of each tree (default 100 on the robot, 1000 on walk1d)");
+  search_cmd->add_option("--cell", se.cell, "Clusters' grid cell (default 5 m on the robot, 1 on walk1d)");
+  search_cmd->add_option("--threads", se.threads, "Worker threads (0: all cores)")->capture_default_str();
+  search_cmd->add_option_function<std::uint64_t>("--seed", [&se](const std::uint64_t& v) { se.seed = v; se.seed_given = true; },
+                                                 "Master seed (default 1): every tree's seed is split from it");
+  search_cmd->add_option_function<std::uint64_t>("--reset-seed", [&se](const std::uint64_t& v) { se.reset_seed = v; se.reset_seed_given = true; },
+                                                 "The system's seed, the same for every tree (default 1)");
+  search_cmd->add_option("--out,-o", se.out, "The campaign directory: checkpoint.json, cases/, pictures/, report.md, report.json");
+  search_cmd->add_option("--resume", se.resume, "Continue the campaign in this directory from its checkpoint");
+  search_cmd->add_option("--checkpoint-every", se.checkpoint_s, "Seconds between checkpoints")->capture_default_str();
+  search_cmd->add_option("--pictures", se.pictures, "Draw only the pictures of this many clusters, the most likely (default: all)");
+  search_cmd->add_flag("--json", se.json, "Print one JSON object");
+
   bool c_markdown = false;
   auto* config_cmd = app.add_subcommand("config", "Print every parameter with its default: a configuration file to start from");
   config_cmd->add_flag("--markdown", c_markdown, "Print the parameter table of docs/CONFIG.md instead");
@@ -288,6 +310,7 @@ int main(int argc, char** argv) {
     if (stress->parsed()) return Stress(st);
     if (replay->parsed()) return ReplayCaseCommand(rp_case, rp_json);
     if (compare->parsed()) return StressCompare(cmp);
+    if (search_cmd->parsed()) return Search(se);
     if (render->parsed()) return Render(r_scenario, r_log, r_out, r_title, r_region, r_at);
     if (scenario->parsed()) return Scenario(s_scenario, s_out, s_json);
     if (config_cmd->parsed()) {

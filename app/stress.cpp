@@ -19,8 +19,10 @@
 
 #include "ast/solver.h"
 #include "ast/walk1d.h"
+#include "search/campaign.h"
 #include "search/case.h"
 #include "search/configuration.h"
+#include "search/picture.h"
 #include "search/robot_system.h"
 #include "search/walk1d_system.h"
 #include "sim/chart.h"
@@ -32,126 +34,18 @@ namespace mldm {
 
 namespace {
 
-std::atomic<bool> g_interrupted{false};
-extern "C" void OnStressInterrupt(int) { g_interrupted.store(true); }
-
-// Catches SIGINT and SIGTERM for its lifetime: the search stops at the next iteration and what
-// was found is still written.
-class InterruptGuard {
- public:
-  InterruptGuard() {
-    g_interrupted = false;
-    previous_int_ = std::signal(SIGINT, OnStressInterrupt);
-    previous_term_ = std::signal(SIGTERM, OnStressInterrupt);
-  }
-  ~InterruptGuard() {
-    std::signal(SIGINT, previous_int_);
-    std::signal(SIGTERM, previous_term_);
-  }
-  InterruptGuard(const InterruptGuard&) = delete;
-  InterruptGuard& operator=(const InterruptGuard&) = delete;
-
- private:
-  void (*previous_int_)(int) = SIG_DFL;
-  void (*previous_term_)(int) = SIG_DFL;
-};
-
-// What a search runs on: the system's spec (as cases keep it) and the solver's configuration.
-struct Setup {
-  search::SystemSpec spec;
-  std::string label;  // "walk1d", or "cave, mldm"
-  ast::SolverConfig solver;
-};
-
-nlohmann::json ReadConfigFile(const std::string& file) {
-  nlohmann::json doc = sim::ReadJsonFile(file);
-  const sim::JsonNode root(doc, file);
-  root.RequireObject();
-  if (!root.Has("format") || root.At("format").String() != kConfigFormat)
-    throw sim::InputError(file, "format", root.Has("format") ? root.At("format").ValueText() : "",
-                          std::string("expected \"") + kConfigFormat + "\"");
-  doc.erase("format");
-  return doc;
-}
-
-Setup MakeSetup(const SystemArgs& a) {
-  Setup s;
-  const std::string kind = a.system.empty() ? "robot" : a.system;
-  if (kind == "walk1d") {
-    if (!a.scenario.empty()) throw sim::InputError("--scenario", "", a.scenario, "not with --system walk1d");
-    if (!a.planner.empty()) throw sim::InputError("--planner", "", a.planner, "not with --system walk1d");
-    ast::Walk1dParams params;
-    sim::ConfigRegistry registry;
-    ast::RegisterWalk1dParams(registry, params);
-    ast::RegisterSolverConfig(registry, s.solver);
-    if (!a.config.empty()) registry.Load(ReadConfigFile(a.config), a.config);
-    for (const auto& set : a.sets) registry.Set(set);
-    params.Validate();
-    s.spec.kind = "walk1d";
-    s.spec.configuration = search::Walk1dConfigurationJson(params);
-    s.label = "walk1d";
-    return s;
-  }
-  if (kind != "robot") throw sim::InputError("--system", "", kind, "expected walk1d or robot");
-  if (a.scenario.empty()) throw sim::InputError("--scenario", "", "", "give a scenario (or --system walk1d)");
-  Configuration config;
-  // A robot snapshot is about 100 KB (docs/PERFORMANCE.md): the generic cap of 100000 would
-  // allow some 10 GB, so robot searches cap at 20000 (about 2 GB) unless told otherwise.
-  s.solver.mcts.max_snapshots = 20000;
-  ast::RegisterSolverConfig(config.registry, s.solver);
-  if (!a.planner.empty()) config.registry.Set("planner.kind=" + a.planner);
-  config.Load(a.config, a.sets);
-  const sim::ScenarioSpec scenario = sim::LoadScenario(a.scenario);
-  s.spec.kind = "robot";
-  s.spec.scenario = scenario.source;
-  s.spec.planner = config.planner.kind;
-  s.spec.configuration = config.registry.ToJson();
-  s.spec.configuration.erase("ast");
-  s.label = (scenario.name.empty() ? a.scenario : scenario.name) + ", " + s.spec.planner;
-  return s;
-}
-
-// The ast.* keys' values, nested without the prefix (as a case's found_by.parameters).
-nlohmann::json SolverParameters(const ast::SolverConfig& config) {
-  ast::SolverConfig copy = config;
-  sim::ConfigRegistry registry;
-  ast::RegisterSolverConfig(registry, copy, "");
-  return registry.ToJson();
-}
-
-std::string FormatLl(double ll) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.2f", ll);
-  return text;
-}
-
-std::string KindCounts(const std::map<std::string, std::int64_t>& by_kind) {
-  std::string out;
-  for (const auto& [kind, n] : by_kind) out += (out.empty() ? "" : ", ") + kind + " " + std::to_string(n);
-  return out;
-}
-
-std::int64_t TotalFailures(const ast::Stats& s) {
-  std::int64_t n = 0;
-  for (const auto& [kind, count] : s.failures_by_kind) n += count;
-  return n;
-}
+std::int64_t TotalFailures(const ast::Stats& s) { return TotalCount(s.failures_by_kind); }
 
 // The progress report on stderr: on a terminal one line rewritten in place five times a
 // second, otherwise a plain line every ten seconds; and a last line at the end.
 class ProgressReport {
  public:
   ProgressReport(std::string label, const ast::Budget& budget)
-      : label_(std::move(label)), budget_(budget), tty_(isatty(fileno(stderr)) != 0),
-        start_(std::chrono::steady_clock::now()), last_(start_) {}
+      : label_(std::move(label)), budget_(budget), start_(std::chrono::steady_clock::now()) {}
 
   // The solver's monitor: reports now and then, and says whether to go on.
   bool operator()(const ast::Stats& s) {
-    const auto now = std::chrono::steady_clock::now();  // some 20 ns: little beside an iteration
-    if (std::chrono::duration<double>(now - last_).count() >= (tty_ ? 0.2 : 10.0)) {
-      last_ = now;
-      Print(s, false);
-    }
+    if (line_.Due()) Print(s, false);
     return !g_interrupted.load(std::memory_order_relaxed);
   }
 
@@ -172,15 +66,13 @@ class ProgressReport {
                   s.best_over_time.empty() ? "" : ", best log-likelihood ",
                   s.best_over_time.empty() ? "" : FormatLl(s.best_over_time.back().log_likelihood).c_str(),
                   last && g_interrupted.load() ? ", interrupted" : "");
-    if (tty_) std::fprintf(stderr, "\r%s\033[K%s", line, last ? "\n" : "");
-    else std::fprintf(stderr, "%s\n", line);
-    std::fflush(stderr);
+    line_.Print(line, last);
   }
 
   std::string label_;
   ast::Budget budget_;
-  bool tty_;
-  std::chrono::steady_clock::time_point start_, last_;
+  std::chrono::steady_clock::time_point start_;
+  StatusLine line_;
 };
 
 std::string FileSafe(std::string s) {
@@ -229,7 +121,7 @@ int Stress(const StressArgs& a) {
   const bool interrupted = g_interrupted.load();
 
   // One case per failure kept, best first; each replayed for its time, place and fingerprint.
-  const nlohmann::json parameters = SolverParameters(setup.solver);
+  const nlohmann::json parameters = search::SolverParametersJson(setup.solver);
   std::vector<std::string> paths;
   nlohmann::json top = nlohmann::json::array();
   int not_reproducible = 0;
@@ -356,45 +248,7 @@ bool LooksLikeCase(const std::string& path) {
 int RenderCase(const std::string& path, const std::string& out, sim::RenderOptions options) {
   const search::Case c = search::ReadCase(path);
   std::unique_ptr<search::System> system = search::MakeCaseSystem(c, path);
-  const std::string name = std::filesystem::path(path).stem().string();
-  char what[256];
-  if (c.system.kind == "walk1d")
-    std::snprintf(what, sizeof what, "%s at step %g, x = %.2f, log-likelihood %.2f", c.trace.event_kind.c_str(),
-                  c.event.time_s, c.event.x, c.trace.log_likelihood);
-  else
-    std::snprintf(what, sizeof what, "%s at t = %.1f s, (%.1f, %.1f) m, log-likelihood %.2f", c.trace.event_kind.c_str(),
-                  c.event.time_s, c.event.x, c.event.y, c.trace.log_likelihood);
-  if (c.system.kind == "walk1d") {
-    auto& walk = dynamic_cast<search::Walk1dSystem&>(*system);
-    sim::ChartSeries values{"x", {}, {}, {}, {}};
-    walk.Reset(c.trace.reset_seed);
-    values.x.push_back(0.0);
-    values.y.push_back(walk.x());
-    for (std::size_t t = 0; t < c.trace.actions.size(); ++t) {
-      const ast::StepResult r =
-          c.trace.proposals.empty() ? walk.Step(c.trace.actions[t]) : walk.StepUnder(c.trace.actions[t], c.trace.proposals[t]);
-      values.x.push_back(static_cast<double>(walk.t()));
-      values.y.push_back(walk.x());
-      if (r.done) break;
-    }
-    const double h = walk.params().horizon, th = walk.params().threshold;
-    sim::LineChart chart;
-    chart.title = (options.title.empty() ? name : options.title) + ": " + what;
-    chart.x_label = "step";
-    chart.y_label = "x";
-    chart.series.push_back(std::move(values));
-    chart.series.push_back({"+threshold", {0.0, h}, {th, th}, {}, {}});
-    chart.series.push_back({"-threshold", {0.0, h}, {-th, -th}, {}, {}});
-    chart.series.push_back({"failure", {c.event.time_s, c.event.time_s}, {0.0, c.event.x}, {}, {}});
-    sim::WriteChart(chart, out);
-  } else {
-    auto& robot = dynamic_cast<search::RobotSystem&>(*system);
-    robot.StartRecording();
-    ast::Replay(robot, c.trace);
-    const sim::EpisodeLog log = robot.Log();
-    options.title = (options.title.empty() ? name : options.title) + ": " + what;
-    sim::Render(robot.world(), &log, out, options);
-  }
+  search::DrawCase(*system, c, std::filesystem::path(path).stem().string(), out, options);
   std::printf("wrote %s\n", out.c_str());
   return 0;
 }

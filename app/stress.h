@@ -7,18 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "app/common.h"
 #include "sim/render.h"
 
 namespace mldm {
-
-// Which system: walk1d, or the robot on a scenario with a planner; and its configuration.
-struct SystemArgs {
-  std::string system;    // "walk1d" or "robot"; empty: robot, unless --system was given
-  std::string scenario;  // robot
-  std::string planner;   // robot: empty means the configuration's planner.kind
-  std::string config;    // a configuration file (mldm-ast/config@1)
-  std::vector<std::string> sets;  // key=value, after the file
-};
 
 struct StressArgs : SystemArgs {
   std::string solver = "mcts";

@@ -1,0 +1,114 @@
+#include "app/common.h"
+
+#include <csignal>
+#include <cstdio>
+#include <unistd.h>
+
+#include "ast/walk1d.h"
+#include "search/configuration.h"
+#include "sim/config.h"
+#include "sim/input.h"
+#include "sim/scenario.h"
+
+namespace mldm {
+
+std::atomic<bool> g_interrupted{false};
+
+namespace {
+extern "C" void OnAppInterrupt(int) { g_interrupted.store(true); }
+
+nlohmann::json ReadConfigFile(const std::string& file) {
+  nlohmann::json doc = sim::ReadJsonFile(file);
+  const sim::JsonNode root(doc, file);
+  root.RequireObject();
+  if (!root.Has("format") || root.At("format").String() != kConfigFormat)
+    throw sim::InputError(file, "format", root.Has("format") ? root.At("format").ValueText() : "",
+                          std::string("expected \"") + kConfigFormat + "\"");
+  doc.erase("format");
+  return doc;
+}
+}  // namespace
+
+InterruptGuard::InterruptGuard() {
+  g_interrupted = false;
+  previous_int_ = std::signal(SIGINT, OnAppInterrupt);
+  previous_term_ = std::signal(SIGTERM, OnAppInterrupt);
+}
+
+InterruptGuard::~InterruptGuard() {
+  std::signal(SIGINT, previous_int_);
+  std::signal(SIGTERM, previous_term_);
+}
+
+Setup MakeSetup(const SystemArgs& a) {
+  Setup s;
+  const std::string kind = a.system.empty() ? "robot" : a.system;
+  if (kind == "walk1d") {
+    if (!a.scenario.empty()) throw sim::InputError("--scenario", "", a.scenario, "not with --system walk1d");
+    if (!a.planner.empty()) throw sim::InputError("--planner", "", a.planner, "not with --system walk1d");
+    ast::Walk1dParams params;
+    sim::ConfigRegistry registry;
+    ast::RegisterWalk1dParams(registry, params);
+    ast::RegisterSolverConfig(registry, s.solver);
+    if (!a.config.empty()) registry.Load(ReadConfigFile(a.config), a.config);
+    for (const auto& set : a.sets) registry.Set(set);
+    params.Validate();
+    s.spec.kind = "walk1d";
+    s.spec.configuration = search::Walk1dConfigurationJson(params);
+    s.label = "walk1d";
+    return s;
+  }
+  if (kind != "robot") throw sim::InputError("--system", "", kind, "expected walk1d or robot");
+  if (a.scenario.empty()) throw sim::InputError("--scenario", "", "", "give a scenario (or --system walk1d)");
+  Configuration config;
+  // A robot snapshot is about 100 KB (docs/PERFORMANCE.md): the generic cap of 100000 would
+  // allow some 10 GB, so robot searches cap at 20000 (about 2 GB) unless told otherwise.
+  s.solver.mcts.max_snapshots = 20000;
+  ast::RegisterSolverConfig(config.registry, s.solver);
+  if (!a.planner.empty()) config.registry.Set("planner.kind=" + a.planner);
+  config.Load(a.config, a.sets);
+  const sim::ScenarioSpec scenario = sim::LoadScenario(a.scenario);
+  s.spec.kind = "robot";
+  s.spec.scenario = scenario.source;
+  s.spec.planner = config.planner.kind;
+  s.spec.configuration = config.registry.ToJson();
+  s.spec.configuration.erase("ast");
+  s.label = (scenario.name.empty() ? a.scenario : scenario.name) + ", " + s.spec.planner;
+  return s;
+}
+
+std::string FormatLl(double ll) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2f", ll);
+  return text;
+}
+
+std::string KindCounts(const std::map<std::string, std::int64_t>& by_kind) {
+  std::string out;
+  for (const auto& [kind, n] : by_kind) out += (out.empty() ? "" : ", ") + kind + " " + std::to_string(n);
+  return out;
+}
+
+std::int64_t TotalCount(const std::map<std::string, std::int64_t>& by_kind) {
+  std::int64_t n = 0;
+  for (const auto& [kind, count] : by_kind) n += count;
+  return n;
+}
+
+StatusLine::StatusLine(double plain_s)
+    : tty_(isatty(fileno(stderr)) != 0), interval_s_(tty_ ? 0.2 : plain_s), last_(std::chrono::steady_clock::now()) {}
+
+bool StatusLine::Due() {
+  const auto now = std::chrono::steady_clock::now();  // some 20 ns: little beside an iteration
+  if (std::chrono::duration<double>(now - last_).count() < interval_s_) return false;
+  last_ = now;
+  return true;
+}
+
+void StatusLine::Print(const std::string& line, bool last) const {
+  if (tty_) std::fprintf(stderr, "\r%s\033[K%s", line.c_str(), last ? "\n" : "");
+  else std::fprintf(stderr, "%s\n", line.c_str());
+  std::fflush(stderr);
+}
+
+}  // namespace mldm
