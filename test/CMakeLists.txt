@@ -26,6 +26,7 @@ add_executable(mldm_tests
   ast/solver_test.cpp
   ast/trace_test.cpp
   ast/walk1d_test.cpp
+  search/campaign_test.cpp
   search/case_test.cpp
   search/robot_system_test.cpp
 )
