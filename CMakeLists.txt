@@ -41,6 +41,21 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+# Open MPI is optional: with it, `mpirun -np N mldm-ast search ...` shares a campaign's trees
+# across processes (docs/SEARCH.md); without it the command runs in one process. Only MPI's C
+# API is used (from C++, without the deprecated C++ bindings).
+option(MLDM_MPI "Build mldm-ast with MPI when it is found" ON)
+if(MLDM_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
+set(MLDM_WITH_MPI OFF)
+if(MLDM_MPI AND MPI_CXX_FOUND)
+  set(MLDM_WITH_MPI ON)
+  message(STATUS "mldm-ast: with MPI ${MPI_CXX_VERSION} (mpirun -np N mldm-ast search ...)")
+else()
+  message(STATUS "mldm-ast: without MPI (install libopenmpi-dev for mpirun)")
+endif()
 
 include(GNUInstallDirs)
 add_subdirectory(sim)
