@@ -16,7 +16,6 @@ void DrawCase(System& system, const Case& c, const std::string& name, const std:
   else
     std::snprintf(what, sizeof what, "%s at t = %.1f s, (%.1f, %.1f) m, log-likelihood %.2f", c.trace.event_kind.c_str(),
                   c.event.time_s, c.event.x, c.event.y, c.trace.log_likelihood);
-  const std::string title = (options.title.empty() ? name : options.title) + ": " + what;
   if (c.system.kind == "walk1d") {
     auto& walk = dynamic_cast<Walk1dSystem&>(system);
     sim::ChartSeries values{"x", {}, {}, {}, {}};
@@ -32,7 +31,7 @@ void DrawCase(System& system, const Case& c, const std::string& name, const std:
     }
     const double h = walk.params().horizon, th = walk.params().threshold;
     sim::LineChart chart;
-    chart.title = title;
+    chart.title = (options.title.empty() ? name : options.title) + ": " + what;
     chart.x_label = "step";
     chart.y_label = "x";
     chart.series.push_back(std::move(values));
@@ -45,7 +44,7 @@ void DrawCase(System& system, const Case& c, const std::string& name, const std:
     robot.StartRecording();
     ast::Replay(robot, c.trace);
     const sim::EpisodeLog log = robot.Log();
-    options.title = title;
+    if (options.title.empty()) options.title = name + ": " + what;  // a title given is used as it is
     sim::Render(robot.world(), &log, out, options);
   }
 }

@@ -12,9 +12,9 @@
 namespace mldm::search {
 
 // Replays `c` on `system` (a fresh system of the case's kind, as MakeCaseSystem builds; a robot
-// system is switched to recording) and draws it to `out` (.png or .svg). The title is
-// `options.title` (or `name` when that is empty) followed by the failure's kind, time, place
-// and log-likelihood.
+// system is switched to recording) and draws it to `out` (.png or .svg). The title is `name`
+// followed by the failure's kind, time, place and log-likelihood; a robot picture given
+// `options.title` uses it as it is, a walk1d chart puts it in place of `name`.
 void DrawCase(System& system, const Case& c, const std::string& name, const std::string& out, sim::RenderOptions options = {});
 
 }  // namespace mldm::search
