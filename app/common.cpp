@@ -2,6 +2,7 @@
 
 #include <csignal>
 #include <cstdio>
+#include <sys/ioctl.h>
 #include <unistd.h>
 
 #include "ast/walk1d.h"
@@ -106,7 +107,14 @@ bool StatusLine::Due() {
 }
 
 void StatusLine::Print(const std::string& line, bool last) const {
-  if (tty_) std::fprintf(stderr, "\r%s\033[K%s", line.c_str(), last ? "\n" : "");
+  if (tty_) {
+    // Cut to the terminal's width, so that the next line can overwrite this one in place.
+    std::string shown = line;
+    winsize ws{};
+    if (!last && ioctl(fileno(stderr), TIOCGWINSZ, &ws) == 0 && ws.ws_col > 10 && shown.size() >= ws.ws_col)
+      shown = shown.substr(0, ws.ws_col - 4) + "...";
+    std::fprintf(stderr, "\r%s\033[K%s", shown.c_str(), last ? "\n" : "");
+  }
   else std::fprintf(stderr, "%s\n", line.c_str());
   std::fflush(stderr);
 }

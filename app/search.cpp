@@ -28,16 +28,16 @@ std::string Duration(double s) {
 
 std::string StatusText(const std::string& label, const search::CampaignStatus& s, bool last, bool interrupted) {
   char head[256];
-  std::snprintf(head, sizeof head, "%s: %s elapsed, %s left, %.2f it/s, %.0f steps/s, %lld iterations, trees %lld",
+  std::snprintf(head, sizeof head, "%s: %s elapsed, %s left, %.*f it/s, %.0f steps/s, %lld iterations, trees %lld",
                 label.c_str(), Duration(s.elapsed_s).c_str(), last ? "0 s" : Duration(s.remaining_s).c_str(),
-                s.iterations_per_s, s.sim_steps_per_s, static_cast<long long>(s.iterations),
-                static_cast<long long>(s.trees_done));
+                s.iterations_per_s < 100 ? 2 : 0, s.iterations_per_s, s.sim_steps_per_s,
+                static_cast<long long>(s.iterations), static_cast<long long>(s.trees_done));
   std::string line = head;
   if (s.trees_total >= 0) line += " of " + std::to_string(s.trees_total);
   if (s.trees_running > 0) line += " (" + std::to_string(s.trees_running) + " running)";
   line += ", failures " + std::to_string(TotalCount(s.failures_by_kind));
   if (!s.failures_by_kind.empty()) line += " (" + KindCounts(s.failures_by_kind) + ")";
-  if (s.has_best) line += ", best log-likelihood " + FormatLl(s.best_log_likelihood);
+  if (s.has_best) line += ", best " + FormatLl(s.best_log_likelihood);
   line += ", " + std::to_string(s.clusters) + " clusters";
   if (s.cases_written > 0) line += ", " + std::to_string(s.cases_written) + " cases written";
   if (last && interrupted) line += ", interrupted";
@@ -241,10 +241,11 @@ int Search(const SearchArgs& a) {
                           {"timing", d["timing"]}};
     std::cout << out.dump() << '\n';
   } else {
-    std::printf("%s, master seed %llu: %lld trees, %lld iterations, %lld simulator steps in %.1f s (%.2f iterations/s, %.0f steps/s)%s\n",
+    std::printf("%s, master seed %llu: %lld trees, %lld iterations, %lld simulator steps in %.1f s (%.*f iterations/s, %.0f steps/s)%s\n",
                 (spec.label + ", " + spec.solver).c_str(), static_cast<unsigned long long>(spec.seed),
                 static_cast<long long>(input.trees + input.partial_trees), static_cast<long long>(input.iterations),
-                static_cast<long long>(input.sim_steps), input.elapsed_s, d["timing"]["iterations_per_s"].get<double>(),
+                static_cast<long long>(input.sim_steps), input.elapsed_s,
+                d["timing"]["iterations_per_s"].get<double>() < 100 ? 2 : 0, d["timing"]["iterations_per_s"].get<double>(),
                 d["timing"]["sim_steps_per_s"].get<double>(), interrupted ? " (interrupted)" : "");
     std::printf("failures: %lld%s in %zu cluster%s\n", static_cast<long long>(d["failures"].get<std::int64_t>()),
                 input.failures_by_kind.empty() ? "" : (" (" + KindCounts(input.failures_by_kind) + ")").c_str(),

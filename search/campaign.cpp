@@ -720,6 +720,7 @@ RunOutcome RunCampaign(const CampaignSpec& spec, const RunOptions& o, const Chec
     }
   }
   runner.join();
+  const double search_s = Since(t0);  // the trees' time, without the last cases' replays
   if (error) std::rethrow_exception(error);
   if (o.interrupted && o.interrupted()) interrupted = true;
   // Stopped (Ctrl-C, or stop_after_trees) before every tree was done.
@@ -731,7 +732,7 @@ RunOutcome RunCampaign(const CampaignSpec& spec, const RunOptions& o, const Chec
   out.interrupted = interrupted;
   out.checkpoint = checkpoint(true);
   out.partial = partial;
-  out.session_s = Since(t0);
+  out.session_s = search_s;
   {
     std::lock_guard<std::mutex> lock(mu);
     out.status = status();

@@ -174,7 +174,7 @@ struct RunOutcome {
   Checkpoint checkpoint;            // as last written: the completed trees
   std::vector<TreeResult> partial;  // trees stopped early by an interruption
   bool interrupted = false;
-  double session_s = 0.0;           // this session's wall-clock time
+  double session_s = 0.0;           // this session's wall-clock time running trees (not writing)
   CampaignStatus status;            // the last progress report's figures
   std::vector<std::string> not_written;  // representatives whose replay differed (not written)
 };

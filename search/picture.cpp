@@ -1,5 +1,6 @@
 #include "search/picture.h"
 
+#include <algorithm>
 #include <cstdio>
 
 #include "search/robot_system.h"
@@ -8,7 +9,8 @@
 
 namespace mldm::search {
 
-void DrawCase(System& system, const Case& c, const std::string& name, const std::string& out, sim::RenderOptions options) {
+void DrawCase(System& system, const Case& c, const std::string& name, const std::string& out, sim::RenderOptions options,
+              bool fit_episode, double margin_m) {
   char what[256];
   if (c.system.kind == "walk1d")
     std::snprintf(what, sizeof what, "%s at step %g, x = %.2f, log-likelihood %.2f", c.trace.event_kind.c_str(),
@@ -44,6 +46,17 @@ void DrawCase(System& system, const Case& c, const std::string& name, const std:
     robot.StartRecording();
     ast::Replay(robot, c.trace);
     const sim::EpisodeLog log = robot.Log();
+    const bool has_region = options.region_hi.x > options.region_lo.x && options.region_hi.y > options.region_lo.y;
+    if (fit_episode && !has_region && !log.samples.empty()) {
+      sim::Vec2 lo = log.samples.front().truth.position(), hi = lo;
+      for (const auto& s : log.samples) {
+        const sim::Vec2 p = s.truth.position();
+        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
+        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+      }
+      options.region_lo = {lo.x - margin_m, lo.y - margin_m};
+      options.region_hi = {hi.x + margin_m, hi.y + margin_m};
+    }
     if (options.title.empty()) options.title = name + ": " + what;  // a title given is used as it is
     sim::Render(robot.world(), &log, out, options);
   }

@@ -15,6 +15,9 @@ namespace mldm::search {
 // system is switched to recording) and draws it to `out` (.png or .svg). The title is `name`
 // followed by the failure's kind, time, place and log-likelihood; a robot picture given
 // `options.title` uses it as it is, a walk1d chart puts it in place of `name`.
-void DrawCase(System& system, const Case& c, const std::string& name, const std::string& out, sim::RenderOptions options = {});
+// With `fit_episode`, a robot picture shows only the part of the world the episode drove
+// through, with `margin_m` around it (unless options already give a region).
+void DrawCase(System& system, const Case& c, const std::string& name, const std::string& out, sim::RenderOptions options = {},
+              bool fit_episode = false, double margin_m = 12.0);
 
 }  // namespace mldm::search

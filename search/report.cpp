@@ -144,10 +144,10 @@ ReportFiles WriteReport(const std::string& dir, const ReportInput& in, int threa
       cs.trace = c.best.trace;
       cs.event = {true, c.key.kind, c.best.time_s, c.best.x, c.best.y};
       sim::RenderOptions options;
-      options.max_side_px = 800;
+      options.max_side_px = 1200;
       const std::string file = PictureFileName(c.key);
       DrawCase(*system, cs, "#" + std::to_string(i + 1) + " " + KeyName(c.key), (std::filesystem::path(dir) / file).string(),
-               options);
+               options, /*fit_episode=*/true);
       picture[i] = file;
     };
     if (threads == 1) {
