@@ -29,17 +29,21 @@ configure: deps
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
-# The main job on built-in defaults: a short MCTS stress test of the MLDM planner on the cave
-# (400 iterations, a few minutes), its cases written to $(RUN_OUT) and the most likely one drawn.
-RUN_ITERATIONS ?= 400
+# The main job on built-in defaults: a short failure-search campaign of the MLDM planner on the
+# cave (docs/SEARCH.md): 300 MCTS iterations in 6 trees of 50 from master seed 1, on every core
+# (about two minutes on two), with the stuck window shortened from 60 s to 40 s (nominal
+# episodes reach 29 s) so that so short a search finds a failure: it finds a stuck case. Its
+# report, cases and pictures go to $(RUN_OUT), which is cleared of an earlier campaign first.
+RUN_ITERATIONS ?= 300
+RUN_TREE_ITERATIONS ?= 50
+RUN_SETS ?= --set stress.stuck_window_s=40
 run: build
 	@mkdir -p $(RUN_OUT)
-	$(BUILD)/app/mldm-ast stress --scenario cave --planner mldm --solver mcts --iterations $(RUN_ITERATIONS) --seed 1 --out $(RUN_OUT)
-	@best=$$(ls $(RUN_OUT)/case-001-*.json 2>/dev/null | head -1); \
-	if [ -n "$$best" ]; then \
-	  $(BUILD)/app/mldm-ast render "$$best" --out $(RUN_OUT)/case-001.png && \
-	  echo "cases: $(RUN_OUT)/case-*.json (replay one: $(BUILD)/app/mldm-ast replay $$best)   picture of the most likely: $(RUN_OUT)/case-001.png"; \
-	else echo "no failure found in $(RUN_ITERATIONS) iterations; summary: $(RUN_OUT)/summary.json"; fi
+	@rm -rf $(RUN_OUT)/cases $(RUN_OUT)/pictures $(RUN_OUT)/checkpoint*.json $(RUN_OUT)/report.md $(RUN_OUT)/report.json
+	$(BUILD)/app/mldm-ast search --scenario cave --planner mldm --iterations $(RUN_ITERATIONS) \
+	  --tree-iterations $(RUN_TREE_ITERATIONS) --seed 1 $(RUN_SETS) --out $(RUN_OUT)
+	@echo "report: $(RUN_OUT)/report.md (cases in $(RUN_OUT)/cases, pictures in $(RUN_OUT)/pictures;" \
+	  "replay a case with $(BUILD)/app/mldm-ast replay CASE)"
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

@@ -146,7 +146,7 @@ ReportFiles WriteReport(const std::string& dir, const ReportInput& in, int threa
       sim::RenderOptions options;
       options.max_side_px = 1200;
       const std::string file = PictureFileName(c.key);
-      DrawCase(*system, cs, "#" + std::to_string(i + 1) + " " + KeyName(c.key), (std::filesystem::path(dir) / file).string(),
+      DrawCase(*system, cs, "cluster " + std::to_string(i + 1), (std::filesystem::path(dir) / file).string(),
                options, /*fit_episode=*/true);
       picture[i] = file;
     };

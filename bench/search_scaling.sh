@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Campaign throughput with 1 and 2 worker threads (docs/PERFORMANCE.md): the same campaign
+# (the same trees) run twice, iterations and simulator steps per second of each, and the ratio.
+#   bench/search_scaling.sh [BIN] [ITERATIONS] [TREE_ITERATIONS] [SCENARIO]
+# Defaults: build/app/mldm-ast, 80 iterations in trees of 2 of MLDM on the cave. Run it on a
+# quiet machine (see `uptime`): other work on the cores shows as a lower ratio.
+set -eu
+bin="${1:-build/app/mldm-ast}"
+iterations="${2:-80}"
+tree="${3:-2}"
+scenario="${4:-cave}"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+echo "load before: $(uptime)"
+for threads in 1 2; do
+  "$bin" search --scenario "$scenario" --planner mldm --iterations "$iterations" --tree-iterations "$tree" \
+    --seed 1 --threads "$threads" --pictures 0 --out "$tmp/t$threads" --json >"$tmp/t$threads.json" 2>/dev/null
+done
+echo "load after: $(uptime)"
+python3 - "$tmp" <<'PY'
+import json, sys
+r = {t: json.load(open(f"{sys.argv[1]}/t{t}.json")) for t in (1, 2)}
+for t in (1, 2):
+    m = r[t]["timing"]
+    print(f"{t} thread(s): {r[t]['iterations']} iterations, {r[t]['sim_steps']} simulator steps in {m['session_s']:.1f} s: "
+          f"{m['iterations_per_s']:.2f} iterations/s, {m['sim_steps_per_s']:.0f} steps/s")
+assert r[1]["clusters"] == r[2]["clusters"], "the clusters differ between 1 and 2 threads"
+print(f"2 threads / 1 thread: {r[2]['timing']['sim_steps_per_s'] / r[1]['timing']['sim_steps_per_s']:.2f} "
+      f"(steps/s), {r[2]['timing']['iterations_per_s'] / r[1]['timing']['iterations_per_s']:.2f} (iterations/s); same clusters")
+PY
