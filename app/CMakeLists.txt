@@ -1,4 +1,4 @@
-add_executable(mldm-ast main.cpp common.cpp evaluate.cpp mpi.cpp search.cpp stress.cpp)
+add_executable(mldm-ast main.cpp common.cpp estimate.cpp evaluate.cpp mpi.cpp search.cpp stress.cpp)
 target_link_libraries(mldm-ast PRIVATE mldm::search CLI11::CLI11 TBB::tbb)
 # MPI, when found (the top-level CMakeLists.txt): `mpirun -np N mldm-ast search ...`.
 if(MLDM_WITH_MPI)

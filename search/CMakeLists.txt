@@ -2,6 +2,7 @@
 # files, and (issues 5 and 6) searches and estimators.
 add_library(mldm_search
   campaign.cpp
+  estimate.cpp
   case.cpp
   cluster.cpp
   picture.cpp

@@ -28,6 +28,7 @@ add_executable(mldm_tests
   ast/walk1d_test.cpp
   search/campaign_test.cpp
   search/case_test.cpp
+  search/estimate_test.cpp
   search/robot_system_test.cpp
 )
 target_link_libraries(mldm_tests PRIVATE mldm::search GTest::gtest_main GTest::gmock)
