@@ -3,7 +3,9 @@
 # (the same trees) run twice, iterations and simulator steps per second of each, and the ratio.
 #   bench/search_scaling.sh [BIN] [ITERATIONS] [TREE_ITERATIONS] [SCENARIO]
 # Defaults: build/app/mldm-ast, 80 iterations in trees of 2 of MLDM on the cave. Run it on a
-# quiet machine (see `uptime`): other work on the cores shows as a lower ratio.
+# quiet machine (see `uptime`): other work on the cores shows as a lower ratio. The CPU time
+# of each run is printed too: steps per CPU-second do not depend on other work on the machine,
+# and their ratio shows what running two trees at once costs each of them.
 set -eu
 bin="${1:-build/app/mldm-ast}"
 iterations="${2:-80}"
@@ -13,18 +15,23 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 echo "load before: $(uptime)"
 for threads in 1 2; do
-  "$bin" search --scenario "$scenario" --planner mldm --iterations "$iterations" --tree-iterations "$tree" \
-    --seed 1 --threads "$threads" --pictures 0 --out "$tmp/t$threads" --json >"$tmp/t$threads.json" 2>/dev/null
+  /usr/bin/time -f "%U %S" -o "$tmp/t$threads.cpu" "$bin" search --scenario "$scenario" --planner mldm \
+    --iterations "$iterations" --tree-iterations "$tree" --seed 1 --threads "$threads" --pictures 0 \
+    --out "$tmp/t$threads" --json >"$tmp/t$threads.json" 2>/dev/null
+  echo "load after $threads thread(s): $(uptime)"
 done
-echo "load after: $(uptime)"
 python3 - "$tmp" <<'PY'
 import json, sys
-r = {t: json.load(open(f"{sys.argv[1]}/t{t}.json")) for t in (1, 2)}
+d = sys.argv[1]
+r = {t: json.load(open(f"{d}/t{t}.json")) for t in (1, 2)}
+cpu = {t: sum(map(float, open(f"{d}/t{t}.cpu").read().split())) for t in (1, 2)}
 for t in (1, 2):
     m = r[t]["timing"]
     print(f"{t} thread(s): {r[t]['iterations']} iterations, {r[t]['sim_steps']} simulator steps in {m['session_s']:.1f} s: "
-          f"{m['iterations_per_s']:.2f} iterations/s, {m['sim_steps_per_s']:.0f} steps/s")
+          f"{m['iterations_per_s']:.2f} iterations/s, {m['sim_steps_per_s']:.0f} steps/s; "
+          f"{cpu[t]:.1f} CPU s, {r[t]['sim_steps'] / cpu[t]:.0f} steps per CPU-second")
 assert r[1]["clusters"] == r[2]["clusters"], "the clusters differ between 1 and 2 threads"
 print(f"2 threads / 1 thread: {r[2]['timing']['sim_steps_per_s'] / r[1]['timing']['sim_steps_per_s']:.2f} "
-      f"(steps/s), {r[2]['timing']['iterations_per_s'] / r[1]['timing']['iterations_per_s']:.2f} (iterations/s); same clusters")
+      f"(steps/s), {r[2]['timing']['iterations_per_s'] / r[1]['timing']['iterations_per_s']:.2f} (iterations/s); "
+      f"steps per CPU-second {(r[2]['sim_steps'] / cpu[2]) / (r[1]['sim_steps'] / cpu[1]):.2f}; same clusters")
 PY
