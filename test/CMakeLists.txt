@@ -57,6 +57,9 @@ add_test(NAME install.custom_simulation
 if(MLDM_SANITIZE)
   # Applies to the tests discovered above at ctest time, and to the command-line tests.
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/sanitizer_env.cmake)
-  set_tests_properties(cli.bad_input cli.explore_render cli.docs_config install.custom_simulation PROPERTIES
+  set_tests_properties(cli.bad_input cli.explore_render cli.docs_config cli.search install.custom_simulation PROPERTIES
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+  if(TEST cli.search_mpi)
+    set_tests_properties(cli.search_mpi PROPERTIES ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+  endif()
 endif()
