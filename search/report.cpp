@@ -172,7 +172,8 @@ ReportFiles WriteReport(const std::string& dir, const ReportInput& in, int threa
      << in.trees << " trees of " << s.tree_iterations << " iterations";
   if (s.iterations > 0) md << " (budget " << s.iterations << " iterations)";
   else md << " (budget " << s.hours << " h)";
-  md << ", clusters of " << Num(s.cell) << (s.system.kind == "robot" ? " m" : "") << " cells. ";
+  md << ", failures clustered by kind, state and " << (s.system.kind == "robot" ? Num(s.cell) + " m cells of the place"
+                                                                           : "cells of " + Num(s.cell) + " in x") << ". ";
   md << (in.complete ? "Complete." : "Not complete: interrupted (resume it with `--resume`).") << "\n\n";
   md << "| | |\n|---|---|\n";
   md << "| iterations | " << in.iterations << " |\n";
