@@ -536,6 +536,23 @@ RunOutcome RunCampaign(const CampaignSpec& spec, const RunOptions& o, const Chec
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
   if (ec) throw sim::InputError(o.out, "--out", o.out, "cannot create the directory: " + ec.message());
+  if (resume) {
+    // The temporary files of writes that a kill -9 cut short (".NAME.tmp.PID"): this rank's
+    // checkpoint's, and on rank 0 the cases' and pictures' (only rank 0 writes those).
+    const std::string mine = "." + std::filesystem::path(CheckpointPath(o.out, o.rank, o.ranks)).filename().string() + ".tmp.";
+    auto clean = [&](const std::filesystem::path& folder, const std::string& prefix) {
+      std::error_code e;
+      for (const auto& entry : std::filesystem::directory_iterator(folder, e)) {
+        const std::string name = entry.path().filename().string();
+        if (name.rfind(prefix, 0) == 0 && name.find(".tmp.") != std::string::npos) std::filesystem::remove(entry.path(), e);
+      }
+    };
+    clean(o.out, mine);
+    if (o.rank == 0) {
+      clean(std::filesystem::path(o.out) / "cases", ".");
+      clean(std::filesystem::path(o.out) / "pictures", ".");
+    }
+  }
 
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(tbb::info::default_concurrency());
   const std::vector<std::string> kinds = MakeSystem(spec.system, "search")->EventKinds();

@@ -110,6 +110,7 @@ EOF
     "$bin" replay "$c" >/dev/null 2>&1 && ok || bad "listed case $c missing or not replaying after kill -9"
   done <"$tmp/k9.cases"
   "$bin" search --resume "$tmp/k9" >/dev/null 2>&1 && ok || bad "resume after kill -9"
+  ls -A "$tmp/k9" "$tmp/k9/cases" | grep -q '\.tmp\.' && bad "resume left a killed write's temporary file" || ok
   same_results "$tmp/straight" "$tmp/k9" "kill -9 then resume"
 else
   echo "note: no checkpoint within 0.5 s (a slow machine); kill -9 case not checked"
