@@ -31,7 +31,7 @@ build: configure
 
 # The main job on built-in defaults: a short failure-search campaign of the MLDM planner on the
 # cave (docs/SEARCH.md): 300 MCTS iterations in 6 trees of 50 from master seed 1, on every core
-# (about two minutes on two), with the stuck window shortened from 60 s to 40 s (nominal
+# (53543 simulator steps: 170 s on a busy 2-core machine, about a minute on a quiet one), with the stuck window shortened from 60 s to 40 s (nominal
 # episodes reach 29 s) so that so short a search finds a failure: it finds a stuck case. Its
 # report, cases and pictures go to $(RUN_OUT), which is cleared of an earlier campaign first.
 RUN_ITERATIONS ?= 300
