@@ -14,10 +14,13 @@ scenario="${4:-cave}"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 echo "load before: $(uptime)"
+stat() { head -1 /proc/stat; }
 for threads in 1 2; do
+  stat >"$tmp/t$threads.stat0"
   /usr/bin/time -f "%U %S" -o "$tmp/t$threads.cpu" "$bin" search --scenario "$scenario" --planner mldm \
     --iterations "$iterations" --tree-iterations "$tree" --seed 1 --threads "$threads" --pictures 0 \
     --out "$tmp/t$threads" --json >"$tmp/t$threads.json" 2>/dev/null
+  stat >"$tmp/t$threads.stat1"
   echo "load after $threads thread(s): $(uptime)"
 done
 python3 - "$tmp" <<'PY'
@@ -25,11 +28,19 @@ import json, sys
 d = sys.argv[1]
 r = {t: json.load(open(f"{d}/t{t}.json")) for t in (1, 2)}
 cpu = {t: sum(map(float, open(f"{d}/t{t}.cpu").read().split())) for t in (1, 2)}
+import os
+def others(t):  # cores busy with other work during run t: all busy time less ours
+    a, b = ([int(x) for x in open(f"{d}/t{t}.stat{k}").read().split()[1:]] for k in (0, 1))
+    delta = [y - x for x, y in zip(a, b)]
+    busy = (sum(delta) - delta[3] - delta[4]) / sum(delta) * os.cpu_count()
+    wall = sum(delta) / os.cpu_count() / os.sysconf("SC_CLK_TCK")  # the window's seconds
+    return max(0.0, busy - cpu[t] / wall)
 for t in (1, 2):
     m = r[t]["timing"]
     print(f"{t} thread(s): {r[t]['iterations']} iterations, {r[t]['sim_steps']} simulator steps in {m['session_s']:.1f} s: "
           f"{m['iterations_per_s']:.2f} iterations/s, {m['sim_steps_per_s']:.0f} steps/s; "
-          f"{cpu[t]:.1f} CPU s, {r[t]['sim_steps'] / cpu[t]:.0f} steps per CPU-second")
+          f"{cpu[t]:.1f} CPU s, {r[t]['sim_steps'] / cpu[t]:.0f} steps per CPU-second; "
+          f"other work kept {others(t):.2f} of {os.cpu_count()} cores busy")
 assert r[1]["clusters"] == r[2]["clusters"], "the clusters differ between 1 and 2 threads"
 print(f"2 threads / 1 thread: {r[2]['timing']['sim_steps_per_s'] / r[1]['timing']['sim_steps_per_s']:.2f} "
       f"(steps/s), {r[2]['timing']['iterations_per_s'] / r[1]['timing']['iterations_per_s']:.2f} (iterations/s); "

@@ -563,8 +563,9 @@ RunOutcome RunCampaign(const CampaignSpec& spec, const RunOptions& o, const Chec
   std::int64_t my_trees = -1;  // this rank's share of an iteration budget
   std::int64_t my_iterations = 0;
   if (total >= 0) {
-    my_trees = 0;
-    for (std::int64_t i = o.rank; i < total; i += o.ranks, ++my_trees) my_iterations += TreeIterations(spec, i);
+    my_trees = o.rank < total ? (total - o.rank + o.ranks - 1) / o.ranks : 0;
+    my_iterations = my_trees * spec.tree_iterations;
+    if (total > 0 && (total - 1) % o.ranks == o.rank) my_iterations -= spec.tree_iterations - TreeIterations(spec, total - 1);
   }
 
   std::mutex mu;  // guards ck.state, cursor, running, partial, session_done
