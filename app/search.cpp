@@ -178,7 +178,10 @@ int Search(const SearchArgs& a) {
   double session_s = outcome.session_s;
   if (place.size > 1) {
     const std::vector<std::string> all = mpi.Gather(RankResultJson(outcome, session_iterations, session_steps).dump());
-    if (!root) return outcome.interrupted ? 130 : 0;
+    // The other ranks' work is now rank 0's: they end quietly (a non-zero status would make
+    // mpirun end the job, rank 0 too, before rank 0 has written the report), and rank 0 says
+    // whether the campaign was interrupted.
+    if (!root) return 0;
     const std::string merged_path = search::CheckpointPath(dir);
     merged = search::Checkpoint();
     merged.spec = spec;
