@@ -45,6 +45,19 @@ if [ "$mode" = "mpi" ]; then
   # The merged checkpoint holds every rank's trees: one process resumes it (nothing left to do).
   "$bin" search --resume "$tmp/two" --json >"$tmp/two-resumed.json" 2>/dev/null && ok || bad "resume of an MPI campaign"
   same_results "$tmp/one" "$tmp/two" "MPI campaign resumed by one process"
+  # Ctrl-C to mpirun, then resume under mpirun: as one process straight through.
+  long=(--iterations 500000 --tree-iterations 20000 --seed 7)
+  "$bin" search "${walk[@]}" "${long[@]}" --threads 2 --out "$tmp/straight" >/dev/null 2>&1 || bad "straight long search"
+  "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" search "${walk[@]}" "${long[@]}" --threads 1 --out "$tmp/mint" \
+    >/dev/null 2>"$tmp/mint.err" &
+  pid=$!
+  sleep 1.5
+  kill -INT "$pid" 2>/dev/null
+  wait "$pid"
+  [ -s "$tmp/mint/report.md" ] && ok || { bad "no report after Ctrl-C to mpirun"; cat "$tmp/mint.err"; }
+  "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" search --resume "$tmp/mint" --threads 1 >/dev/null 2>"$tmp/mres.err" &&
+    ok || { bad "resume under mpirun"; cat "$tmp/mres.err"; }
+  same_results "$tmp/straight" "$tmp/mint" "Ctrl-C to mpirun, then resume under mpirun"
   echo "$passed passed, $fail failed"
   [ "$fail" -eq 0 ]
   exit
