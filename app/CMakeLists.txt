@@ -1,2 +1,7 @@
-add_executable(mldm-ast main.cpp estimate.cpp evaluate.cpp regress.cpp stress.cpp)
+add_executable(mldm-ast main.cpp common.cpp estimate.cpp evaluate.cpp mpi.cpp regress.cpp search.cpp stress.cpp)
 target_link_libraries(mldm-ast PRIVATE mldm::search CLI11::CLI11 TBB::tbb)
+# MPI, when found (the top-level CMakeLists.txt): `mpirun -np N mldm-ast search ...`.
+if(MLDM_WITH_MPI)
+  target_link_libraries(mldm-ast PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(mldm-ast PRIVATE MLDM_HAVE_MPI=1)
+endif()

@@ -26,6 +26,7 @@ add_executable(mldm_tests
   ast/solver_test.cpp
   ast/trace_test.cpp
   ast/walk1d_test.cpp
+  search/campaign_test.cpp
   search/case_test.cpp
   search/regression_test.cpp
   search/estimate_test.cpp
@@ -41,6 +42,11 @@ add_test(NAME cli.estimate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/estimate
 add_test(NAME cli.evaluate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/evaluate_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.stress COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stress_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.regress COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/regress_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.search COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/search_test.sh $<TARGET_FILE:mldm-ast>)
+# 2 MPI ranks on this machine against 1 process (needs mpirun; the build without MPI skips it).
+if(MLDM_WITH_MPI AND MPIEXEC_EXECUTABLE)
+  add_test(NAME cli.search_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/search_test.sh $<TARGET_FILE:mldm-ast> mpi ${MPIEXEC_EXECUTABLE})
+endif()
 add_test(NAME cli.explore_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/explore_render_test.sh $<TARGET_FILE:mldm-ast>)
 
 # The regression suite: one test per case file in results/regression/ (docs/REGRESSION.md),
@@ -68,6 +74,9 @@ add_test(NAME install.custom_simulation
 if(MLDM_SANITIZE)
   # Applies to the tests discovered above at ctest time, and to the command-line tests.
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/sanitizer_env.cmake)
-  set_tests_properties(cli.bad_input cli.explore_render cli.docs_config cli.regress install.custom_simulation ${regression_tests} PROPERTIES
+  set_tests_properties(cli.bad_input cli.explore_render cli.docs_config cli.regress cli.search install.custom_simulation ${regression_tests} PROPERTIES
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+  if(TEST cli.search_mpi)
+    set_tests_properties(cli.search_mpi PROPERTIES ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+  endif()
 endif()
