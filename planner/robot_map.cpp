@@ -129,6 +129,7 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
       if (hx >= wx0 && hx <= wx1 && hy >= wy0 && hy <= wy1) fl[at(hx, hy)] |= kHit;
     }
     const int occupied = params_.occupied_logodds, clamp = params_.clamp_logodds;
+    const int gnx = grid_.nx, gny = grid_.ny;
     auto miss = [&](std::size_t k) {
       std::uint8_t& f = fl[k];
       if (f & kMissed) return;
@@ -160,7 +161,7 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
       const double t_dx = dir.x != 0 ? res / std::fabs(dir.x) : INFINITY, t_dy = dir.y != 0 ? res / std::fabs(dir.y) : INFINITY;
       const std::ptrdiff_t row_step = step_y * static_cast<std::ptrdiff_t>(ww);
       std::size_t k = at(ix, iy);  // at(ix, iy) all along
-      while (grid_.Contains(ix, iy)) {
+      while (ix >= 0 && iy >= 0 && ix < gnx && iy < gny) {  // grid_.Contains, from locals (no reloads)
         const double t_next = std::min(t_max_x, t_max_y);
         if (t_next >= trace) break;  // the return (or the trace limit) lies in this cell
         // Most cells a walk crosses were cleared by an earlier beam: nothing more can happen to
