@@ -30,11 +30,12 @@ build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
 # The main job on built-in defaults: a short failure-search campaign of the MLDM planner on the
-# cave (docs/SEARCH.md): 300 MCTS iterations in 6 trees of 50 from master seed 1, on every core
-# (53543 simulator steps: 170 s on a busy 2-core machine, about a minute on a quiet one), with the stuck window shortened from 60 s to 40 s (nominal
-# episodes reach 29 s) so that so short a search finds a failure: it finds a stuck case. Its
-# report, cases and pictures go to $(RUN_OUT), which is cleared of an earlier campaign first.
-RUN_ITERATIONS ?= 300
+# cave (docs/SEARCH.md): 1200 MCTS iterations in 24 trees of 50 from master seed 1, on every
+# core (214243 simulator steps: about 2.3 minutes on two quiet cores, longer on a busy machine),
+# with the stuck window shortened from 60 s to 40 s (nominal episodes reach 29 s) so that so
+# short a search finds failures: it finds three stuck clusters. Its report, cases and pictures
+# go to $(RUN_OUT), which is cleared of an earlier campaign first.
+RUN_ITERATIONS ?= 1200
 RUN_TREE_ITERATIONS ?= 50
 RUN_SETS ?= --set stress.stuck_window_s=40
 run: build
