@@ -18,16 +18,6 @@ std::atomic<bool> g_interrupted{false};
 namespace {
 extern "C" void OnAppInterrupt(int) { g_interrupted.store(true); }
 
-nlohmann::json ReadConfigFile(const std::string& file) {
-  nlohmann::json doc = sim::ReadJsonFile(file);
-  const sim::JsonNode root(doc, file);
-  root.RequireObject();
-  if (!root.Has("format") || root.At("format").String() != kConfigFormat)
-    throw sim::InputError(file, "format", root.Has("format") ? root.At("format").ValueText() : "",
-                          std::string("expected \"") + kConfigFormat + "\"");
-  doc.erase("format");
-  return doc;
-}
 }  // namespace
 
 InterruptGuard::InterruptGuard() {

@@ -15,6 +15,19 @@ namespace mldm {
 
 inline constexpr const char* kConfigFormat = "mldm-ast/config@1";
 
+// A configuration file's parameters (nested by dotted keys), its format checked and removed:
+// an InputError naming the file and "format" otherwise.
+inline nlohmann::json ReadConfigFile(const std::string& file) {
+  nlohmann::json doc = sim::ReadJsonFile(file);
+  const sim::JsonNode root(doc, file);
+  root.RequireObject();
+  if (!root.Has("format") || root.At("format").String() != kConfigFormat)
+    throw sim::InputError(file, "format", root.Has("format") ? root.At("format").ValueText() : "",
+                          std::string("expected \"") + kConfigFormat + "\"");
+  doc.erase("format");
+  return doc;
+}
+
 // The whole configuration: simulator, planner, disturbance-model and stress parameters, from
 // defaults, a file, then --set.
 struct Configuration {
@@ -30,16 +43,7 @@ struct Configuration {
   }
   Configuration(const Configuration&) = delete;
   void Load(const std::string& file, const std::vector<std::string>& sets) {
-    if (!file.empty()) {
-      nlohmann::json doc = sim::ReadJsonFile(file);
-      const sim::JsonNode root(doc, file);
-      root.RequireObject();
-      if (!root.Has("format") || root.At("format").String() != kConfigFormat)
-        throw sim::InputError(file, "format", root.Has("format") ? root.At("format").ValueText() : "",
-                              std::string("expected \"") + kConfigFormat + "\"");
-      doc.erase("format");
-      registry.Load(doc, file);
-    }
+    if (!file.empty()) registry.Load(ReadConfigFile(file), file);
     for (const auto& s : sets) registry.Set(s);
     sim.Validate();
   }
