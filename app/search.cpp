@@ -154,7 +154,6 @@ int Search(const SearchArgs& a) {
   options.checkpoint_s = a.checkpoint_s;
   options.rank = place.rank;
   options.ranks = place.size;
-  options.write_cases = place.size == 1;
   options.interrupted = [&] { return interrupted_seen = interrupted_seen || g_interrupted.load(); };
   if (root)
     options.progress = [&](const search::CampaignStatus& s, bool last) {

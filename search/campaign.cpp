@@ -285,7 +285,12 @@ std::string CheckpointPath(const std::string& dir, int rank, int ranks) {
   return (std::filesystem::path(dir) / name).string();
 }
 
-std::string CaseFileName(const ClusterKey& key) { return "cases/" + KeyName(key) + ".json"; }
+std::string CasesFolder(int rank, int ranks) {
+  return ranks <= 1 ? "cases" : "cases-rank-" + std::to_string(rank) + "-of-" + std::to_string(ranks);
+}
+std::string CaseFileName(const ClusterKey& key, int rank, int ranks) {
+  return CasesFolder(rank, ranks) + "/" + KeyName(key) + ".json";
+}
 std::string PictureFileName(const ClusterKey& key) { return "pictures/" + KeyName(key) + ".png"; }
 
 nlohmann::json CampaignSpecToJson(const CampaignSpec& s) {
@@ -452,7 +457,8 @@ Checkpoint CheckpointFromJson(const nlohmann::json& doc, const std::string& file
     key.cell_x = cell.Index(0).Integer(INT64_MIN, INT64_MAX);
     key.cell_y = cell.Index(1).Integer(INT64_MIN, INT64_MAX);
     WrittenCase wc{w.At("file").String(), w.At("tree").Integer(0, INT64_MAX), w.At("ordinal").Integer(0, INT64_MAX)};
-    if (wc.file != CaseFileName(key)) w.At("file").Fail("expected \"" + CaseFileName(key) + "\"");
+    const std::string expected = CaseFileName(key, c.rank, c.ranks);
+    if (wc.file != expected) w.At("file").Fail("expected \"" + expected + "\"");
     c.cases[key] = wc;
   }
   return c;
@@ -477,14 +483,14 @@ Case ClusterCase(System& system, const CampaignSpec& spec, const Cluster& cluste
 }
 
 std::vector<std::string> WriteClusterCases(const CampaignSpec& spec, const Clusters& clusters, const std::string& dir,
-                                           std::map<ClusterKey, WrittenCase>& cases, int threads) {
+                                           std::map<ClusterKey, WrittenCase>& cases, int threads, int rank, int ranks) {
   std::vector<const Cluster*> todo;
   for (const auto& [key, c] : clusters.map()) {
     const auto it = cases.find(key);
     if (it == cases.end() || !it->second.Holds(c.best)) todo.push_back(&c);
   }
   if (todo.empty()) return {};
-  std::filesystem::create_directories(std::filesystem::path(dir) / "cases");
+  std::filesystem::create_directories(std::filesystem::path(dir) / CasesFolder(rank, ranks));
   std::vector<std::string> problems(todo.size());
   std::vector<bool> written(todo.size(), false);
   tbb::enumerable_thread_specific<std::unique_ptr<System>> systems;
@@ -494,7 +500,7 @@ std::vector<std::string> WriteClusterCases(const CampaignSpec& spec, const Clust
     const Cluster& cl = *todo[i];
     try {
       const Case c = ClusterCase(*system, spec, cl);
-      WriteCase((std::filesystem::path(dir) / CaseFileName(cl.key)).string(), c);
+      WriteCase((std::filesystem::path(dir) / CaseFileName(cl.key, rank, ranks)).string(), c);
       written[i] = true;
     } catch (const std::runtime_error& e) {
       problems[i] = KeyName(cl.key) + ": " + e.what();
@@ -508,7 +514,7 @@ std::vector<std::string> WriteClusterCases(const CampaignSpec& spec, const Clust
   }
   std::vector<std::string> out;
   for (std::size_t i = 0; i < todo.size(); ++i) {
-    if (written[i]) cases[todo[i]->key] = {CaseFileName(todo[i]->key), todo[i]->best.tree, todo[i]->best.ordinal};
+    if (written[i]) cases[todo[i]->key] = {CaseFileName(todo[i]->key, rank, ranks), todo[i]->best.tree, todo[i]->best.ordinal};
     else out.push_back(problems[i]);
   }
   return out;
@@ -705,7 +711,7 @@ RunOutcome RunCampaign(const CampaignSpec& spec, const RunOptions& o, const Chec
       Clusters all = copy.state.clusters;
       for (const auto& t : extra) all.Merge(t.clusters);
       // The case files first, so that a checkpoint never lists a case that is not there.
-      std::vector<std::string> p = WriteClusterCases(spec, all, o.out, cases, last ? threads : 1);
+      std::vector<std::string> p = WriteClusterCases(spec, all, o.out, cases, last ? threads : 1, o.rank, o.ranks);
       problems.insert(problems.end(), p.begin(), p.end());
     }
     copy.cases = cases;

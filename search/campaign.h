@@ -104,7 +104,7 @@ struct CampaignState {
 
 // The case file written for a cluster, and which failure it holds (its tree and ordinal).
 struct WrittenCase {
-  std::string file;  // relative to the campaign directory: cases/NAME.json
+  std::string file;  // relative to the campaign directory: cases/NAME.json (CaseFileName)
   std::int64_t tree = -1, ordinal = -1;
   bool Holds(const Failure& f) const { return f.tree == tree && f.ordinal == ordinal; }
 };
@@ -133,7 +133,10 @@ Checkpoint ReadCheckpoint(const std::string& path);
 
 // The file names inside a campaign directory.
 std::string CheckpointPath(const std::string& dir, int rank = 0, int ranks = 1);
-std::string CaseFileName(const ClusterKey& key);     // cases/NAME.json
+// A campaign's cases are in cases/; under MPI each rank also writes the cases of its own
+// clusters, as it finds them, in cases-rank-R-of-N/ (rank 0 writes the merged cases/ at the end).
+std::string CasesFolder(int rank = 0, int ranks = 1);
+std::string CaseFileName(const ClusterKey& key, int rank = 0, int ranks = 1);  // CasesFolder/NAME.json
 std::string PictureFileName(const ClusterKey& key);  // pictures/NAME.png
 
 // The case of a cluster's representative, as `stress` would write it.
@@ -159,8 +162,8 @@ struct RunOptions {
   double checkpoint_s = 60.0;
   double progress_s = 0.2;  // how often `progress` is called
   int rank = 0, ranks = 1;  // MPI
-  // Whether checkpoints also write the case files of the clusters so far (not under MPI, where
-  // only rank 0 has them all, at the end).
+  // Whether checkpoints also write the case files of the clusters so far, in
+  // CasesFolder(rank, ranks).
   bool write_cases = true;
   // Polled by the coordinating thread: true stops the campaign (SIGINT, SIGTERM).
   std::function<bool()> interrupted;
@@ -188,6 +191,7 @@ RunOutcome RunCampaign(const CampaignSpec& spec, const RunOptions& options, cons
 // says was written (updating `cases`), in parallel over `threads`; returns the failures whose
 // replay did not give the trace back (not written).
 std::vector<std::string> WriteClusterCases(const CampaignSpec& spec, const Clusters& clusters, const std::string& dir,
-                                           std::map<ClusterKey, WrittenCase>& cases, int threads);
+                                           std::map<ClusterKey, WrittenCase>& cases, int threads, int rank = 0,
+                                           int ranks = 1);
 
 }  // namespace mldm::search

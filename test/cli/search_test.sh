@@ -42,11 +42,19 @@ if [ "$mode" = "mpi" ]; then
   [ -s "$tmp/two/checkpoint-rank-0-of-2.json" ] && [ -s "$tmp/two/checkpoint-rank-1-of-2.json" ] && ok || bad "no rank checkpoints"
   if [ "$(grep -c '^{' "$tmp/two.json")" -eq 1 ] && grep -q '"clusters":' "$tmp/two.json"; then ok; else bad "not one JSON object from rank 0"; cat "$tmp/two.json"; fi
   same_results "$tmp/one" "$tmp/two" "MPI 2 ranks against 1 process"
+  # Each rank wrote the cases of its own clusters as it went; they replay.
+  for r in 0 1; do
+    n=$(ls "$tmp/two/cases-rank-$r-of-2"/*.json 2>/dev/null | wc -l)
+    [ "$n" -ge 1 ] && ok || bad "rank $r wrote no cases of its own"
+    for c in "$tmp/two/cases-rank-$r-of-2"/*.json; do
+      "$bin" replay "$c" >/dev/null 2>&1 && ok || bad "replay of $c"
+    done
+  done
   # The merged checkpoint holds every rank's trees: one process resumes it (nothing left to do).
   "$bin" search --resume "$tmp/two" --json >"$tmp/two-resumed.json" 2>/dev/null && ok || bad "resume of an MPI campaign"
   same_results "$tmp/one" "$tmp/two" "MPI campaign resumed by one process"
   # Ctrl-C to mpirun, then resume under mpirun: as one process straight through.
-  long=(--iterations 500000 --tree-iterations 20000 --seed 7)
+  long=(--iterations 2000000 --tree-iterations 20000 --seed 7)
   "$bin" search "${walk[@]}" "${long[@]}" --threads 2 --out "$tmp/straight" >/dev/null 2>&1 || bad "straight long search"
   "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" search "${walk[@]}" "${long[@]}" --threads 1 --out "$tmp/mint" \
     >/dev/null 2>"$tmp/mint.err" &
