@@ -2,14 +2,19 @@
 
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
 #include <sstream>
+#include <thread>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
+#include "app/common.h"
+#include "app/mpi.h"
 #include "search/case.h"
 #include "search/estimate.h"
 #include "sim/chart.h"
@@ -66,6 +71,112 @@ void PrintEstimate(const std::string& label, const search::Estimate& e, double s
   for (const auto& w : e.warnings) std::fprintf(stderr, "mldm-ast: warning: %s\n", w.c_str());
 }
 
+// One estimate's progress line on stderr (rank 0's, under MPI), from a thread of its own so that
+// it moves while a long batch (a splitting run of the robot takes minutes) is running.
+class Ticker {
+ public:
+  Ticker(std::string label, int processes, bool show)
+      : label_(std::move(label)), processes_(processes), show_(show), t0_(std::chrono::steady_clock::now()) {
+    if (show_) thread_ = std::thread([this] { Loop(); });
+  }
+  ~Ticker() { Stop(); }
+  Ticker(const Ticker&) = delete;
+  Ticker& operator=(const Ticker&) = delete;
+
+  search::EstimateHooks Hooks(const search::Processes* processes) {
+    search::EstimateHooks h;
+    h.processes = processes;
+    h.cancel = &g_interrupted;
+    h.live_steps = &live_;
+    h.progress = [this](const search::EstimateProgress& p) {
+      std::lock_guard<std::mutex> lock(mu_);
+      last_ = p;
+    };
+    return h;
+  }
+  // Ends the line (and the thread).
+  void Stop() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (done_) return;
+      done_ = true;
+    }
+    cv_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  std::string Text() {
+    std::lock_guard<std::mutex> lock(mu_);
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    // Batches are counted when done, by every process; the live count is this process's.
+    const std::int64_t steps = std::max(last_.sim_steps, live_.load() * processes_);
+    const std::int64_t budget = std::max<std::int64_t>(1, last_.budget_steps);
+    char text[512];
+    std::snprintf(text, sizeof text, "%s: %s%lld of %lld simulator steps (%.0f%%), %.0f s elapsed", label_.c_str(),
+                  processes_ > 1 ? "about " : "", static_cast<long long>(steps), static_cast<long long>(last_.budget_steps),
+                  100.0 * std::min(1.0, static_cast<double>(steps) / static_cast<double>(budget)), elapsed);
+    std::string line = text;
+    if (steps > 0 && last_.budget_steps > steps) {
+      std::snprintf(text, sizeof text, ", about %.0f s left", elapsed * static_cast<double>(last_.budget_steps - steps) / static_cast<double>(steps));
+      line += text;
+    }
+    if (!last_.stage.empty()) {
+      const bool runs = last_.stage == "runs";
+      std::snprintf(text, sizeof text, "; %s: %lld %s done, %lld failing", last_.stage == "fit" ? "cross-entropy fit" : last_.stage.c_str(),
+                    static_cast<long long>(last_.episodes), runs ? "runs" : "episodes", static_cast<long long>(last_.failures));
+      line += text;
+      if (runs) line += " particles";
+    }
+    return line;
+  }
+  void Loop() {
+    StatusLine status;
+    std::unique_lock<std::mutex> lock(mu_);
+    while (!done_) {
+      cv_.wait_for(lock, std::chrono::milliseconds(200));
+      if (done_) break;
+      if (!status.Due()) continue;
+      lock.unlock();
+      status.Print(Text(), false);
+      lock.lock();
+    }
+    lock.unlock();
+    if (status.tty()) status.Print(Text(), true);
+  }
+
+  std::string label_;
+  int processes_;
+  bool show_;
+  std::chrono::steady_clock::time_point t0_;
+  std::atomic<std::int64_t> live_{0};
+  std::mutex mu_;
+  std::condition_variable cv_;
+  search::EstimateProgress last_;
+  bool done_ = false;
+  std::thread thread_;
+};
+
+// MPI for an estimate: every rank runs a share of each batch (search::Processes).
+struct Spread {
+  explicit Spread(const MpiPlace& place) : session(place) {
+    processes.rank = session.rank();
+    processes.size = session.size();
+    processes.all_gather = [this](const std::string& s) { return session.AllGather(s); };
+  }
+  MpiSession session;
+  search::Processes processes;
+  bool root() const { return processes.rank == 0; }
+};
+
+// Checks what mpirun started, before any communication: only rank 0 reports bad input.
+MpiPlace CheckPlace() {
+  const MpiPlace place = MpiPlaceFromEnvironment();
+  if (place.size > 1 && !MpiAvailable())
+    throw sim::InputError("mpirun", "", std::to_string(place.size) + " processes", "this build has no MPI");
+  return place;
+}
+
 double Walk1dExactOf(const search::SystemSpec& spec) {
   const auto& c = spec.configuration;
   return search::Walk1dExactFailureProbability(c.at("start").get<double>(), c.at("threshold").get<double>(),
@@ -75,22 +186,41 @@ double Walk1dExactOf(const search::SystemSpec& spec) {
 }  // namespace
 
 int EstimateCommand(const EstimateArgs& a) {
+  const MpiPlace place = MpiPlaceFromEnvironment();
   std::string label;
-  const search::SystemSpec spec = SystemSpecOf(a, &label);
-  search::EstimateConfig config = MakeConfig(a.method, a.budget, a.seed, a.reset_seed, a.threads, a.particles, a.population);
-  if (a.exact && spec.kind != "walk1d") throw sim::InputError("--exact", "", "", "only for --system walk1d");
-  if (a.repeat < 0 || a.repeat > 100000) throw sim::InputError("--repeat", "", std::to_string(a.repeat), "must be in [0, 1e5]");
-  const auto factory = FactoryOf(spec);
+  search::SystemSpec spec;
+  search::EstimateConfig config;
+  search::SimulationFactory factory;
+  // Bad input is found before any communication, the same on every rank; only rank 0 says so.
+  try {
+    CheckPlace();
+    spec = SystemSpecOf(a, &label);
+    config = MakeConfig(a.method, a.budget, a.seed, a.reset_seed, a.threads, a.particles, a.population);
+    if (a.exact && spec.kind != "walk1d") throw sim::InputError("--exact", "", "", "only for --system walk1d");
+    if (a.repeat < 0 || a.repeat > 100000) throw sim::InputError("--repeat", "", std::to_string(a.repeat), "must be in [0, 1e5]");
+    factory = FactoryOf(spec);
+  } catch (const sim::InputError&) {
+    if (place.rank != 0) return 2;
+    throw;
+  }
+  Spread spread(place);
+  const bool root = spread.root();
+  InterruptGuard guard;
   const auto t0 = std::chrono::steady_clock::now();
+  const std::string what = label + ", " + a.method + (place.size > 1 ? ", " + std::to_string(place.size) + " processes" : "");
   if (a.repeat == 0) {
-    const search::Estimate e = search::EstimateFailureProbability(factory, config);
+    Ticker ticker(what, place.size, root);
+    const search::Estimate e = search::EstimateFailureProbability(factory, config, ticker.Hooks(&spread.processes));
+    ticker.Stop();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!root) return 0;
     nlohmann::json j = search::ToJson(e);
     j["system"] = label;
     j["seed"] = a.seed;
     j["reset_seed"] = a.reset_seed;
     j["budget"] = a.budget;
     j["wall_seconds"] = wall;
+    j["processes"] = place.size;
     if (a.exact) j["exact"] = Walk1dExactOf(spec);
     if (a.json) {
       std::cout << j.dump() << '\n';
@@ -99,25 +229,35 @@ int EstimateCommand(const EstimateArgs& a) {
       PrintEstimate(label, e, wall);
       if (a.exact) std::printf("  exact: %s\n", Fmt(j["exact"].get<double>()).c_str());
     }
-    return 0;
+    return e.interrupted ? 130 : 0;
   }
   // A study: `repeat` independent estimates; their spread against the reference.
   const double reference = a.exact ? Walk1dExactOf(spec) : NAN;
   std::vector<double> ps, steps, rel;
   int covered = 0, zero = 0;
+  const search::EstimateHooks hooks{&spread.processes, &g_interrupted, nullptr, {}};
+  int done = 0;
   for (int r = 0; r < a.repeat; ++r) {
     config.seed = a.seed + static_cast<std::uint64_t>(r);
-    const search::Estimate e = search::EstimateFailureProbability(factory, config);
+    const search::Estimate e = search::EstimateFailureProbability(factory, config, hooks);
+    if (e.interrupted) break;  // the study is over the estimates finished
+    ++done;
     ps.push_back(e.p);
     steps.push_back(static_cast<double>(e.sim_steps));
     rel.push_back(e.rel_error);
     zero += e.p == 0.0;
     if (a.exact) covered += e.ci_low <= reference && reference <= e.ci_high;
-    if (!a.json && isatty(fileno(stderr)))
-      std::fprintf(stderr, "\r%s, %s: %d of %d estimates", label.c_str(), a.method.c_str(), r + 1, a.repeat);
+    if (root && !a.json && isatty(fileno(stderr)))
+      std::fprintf(stderr, "\r%s: %d of %d estimates", what.c_str(), r + 1, a.repeat);
   }
-  if (!a.json && isatty(fileno(stderr))) std::fprintf(stderr, "\n");
-  const double n = static_cast<double>(a.repeat);
+  if (root && !a.json && isatty(fileno(stderr))) std::fprintf(stderr, "\n");
+  if (!root) return 0;
+  const bool interrupted = done < a.repeat;
+  if (done == 0) {
+    std::fprintf(stderr, "mldm-ast: interrupted before the first estimate was done\n");
+    return 130;
+  }
+  const double n = static_cast<double>(done);
   double mean = 0.0, mean_steps = 0.0;
   for (std::size_t i = 0; i < ps.size(); ++i) {
     mean += ps[i] / n;
@@ -131,7 +271,8 @@ int EstimateCommand(const EstimateArgs& a) {
   nlohmann::json j = {{"system", label},
                       {"method", a.method},
                       {"budget", a.budget},
-                      {"repeat", a.repeat},
+                      {"repeat", done},
+                      {"interrupted", interrupted},
                       {"mean_p", mean},
                       {"relative_rmse", ref > 0.0 ? std::sqrt(mse) / ref : INFINITY},
                       {"mean_reported_rel_error", mean_rel},
@@ -147,57 +288,81 @@ int EstimateCommand(const EstimateArgs& a) {
     std::cout << j.dump() << '\n';
   } else {
     std::printf("%s, %s, %lld steps each, %d estimates: mean p %s, relative RMSE %s (against the %s), mean reported relative error %s, %s simulator steps on average\n",
-                label.c_str(), a.method.c_str(), static_cast<long long>(a.budget), a.repeat, Fmt(mean).c_str(),
+                label.c_str(), a.method.c_str(), static_cast<long long>(a.budget), done, Fmt(mean).c_str(),
                 j["relative_rmse"].is_null() ? "inf" : Fmt(j["relative_rmse"].get<double>()).c_str(), a.exact ? "exact value" : "mean",
                 Fmt(mean_rel).c_str(), Fmt(mean_steps).c_str());
     if (a.exact)
-      std::printf("  exact %s; the 95%% interval covered it in %d of %d estimates\n", Fmt(reference).c_str(), covered, a.repeat);
+      std::printf("  exact %s; the 95%% interval covered it in %d of %d estimates\n", Fmt(reference).c_str(), covered, done);
+  }
+  if (interrupted) {
+    std::fprintf(stderr, "mldm-ast: interrupted after %d of %d estimates; the figures are over those\n", done, a.repeat);
+    return 130;
   }
   return 0;
 }
 
 int CompareCommand(const CompareConfigsArgs& a) {
-  if (a.configs.empty()) throw sim::InputError("compare", "CONFIG", "", "give at least one configuration");
-  if (a.out.empty()) throw sim::InputError("--out", "", "", "give the chart's path (.png or .svg)");
-  const search::EstimateConfig config = MakeConfig(a.method, a.budget, a.seed, a.reset_seed, a.threads, a.particles, a.population);
+  const MpiPlace place = MpiPlaceFromEnvironment();
   struct Row {
     std::string label;
     search::Estimate e;
   };
   std::vector<Row> rows;
   std::vector<search::SystemSpec> specs;
-  // Every configuration is read and checked before any estimate runs.
-  for (const std::string& c : a.configs) {
-    SystemArgs s;
-    s.system = a.system;
-    s.scenario = a.scenario;
-    s.planner = a.planner;
-    s.sets = a.sets;
-    std::string label = c;
-    if (std::filesystem::exists(c)) {
-      s.config = c;
-      label = std::filesystem::path(c).stem().string();
-    } else {
-      std::stringstream ss(c);
-      std::string item;
-      while (std::getline(ss, item, ','))
-        if (!item.empty()) s.sets.push_back(item);
-      if (c.find('=') == std::string::npos)
-        throw sim::InputError(c, "", c, "neither a configuration file nor key=value[,key=value...]");
+  search::EstimateConfig config;
+  // Every configuration is read and checked before any estimate runs (and before any
+  // communication: only rank 0 reports bad input).
+  try {
+    CheckPlace();
+    if (a.configs.empty()) throw sim::InputError("compare", "CONFIG", "", "give at least one configuration");
+    if (a.out.empty()) throw sim::InputError("--out", "", "", "give the chart's path (.png or .svg)");
+    config = MakeConfig(a.method, a.budget, a.seed, a.reset_seed, a.threads, a.particles, a.population);
+    for (const std::string& c : a.configs) {
+      SystemArgs s;
+      s.system = a.system;
+      s.scenario = a.scenario;
+      s.planner = a.planner;
+      s.sets = a.sets;
+      std::string label = c;
+      if (std::filesystem::exists(c)) {
+        s.config = c;
+        label = std::filesystem::path(c).stem().string();
+      } else {
+        std::stringstream ss(c);
+        std::string item;
+        while (std::getline(ss, item, ','))
+          if (!item.empty()) s.sets.push_back(item);
+        if (c.find('=') == std::string::npos)
+          throw sim::InputError(c, "", c, "neither a configuration file nor key=value[,key=value...]");
+      }
+      specs.push_back(SystemSpecOf(s));
+      FactoryOf(specs.back());
+      rows.push_back({label, {}});
     }
-    specs.push_back(SystemSpecOf(s));
-    rows.push_back({label, {}});
+  } catch (const sim::InputError&) {
+    if (place.rank != 0) return 2;
+    throw;
   }
-  for (std::size_t i = 0; i < specs.size(); ++i) {
+  Spread spread(place);
+  const bool root = spread.root();
+  InterruptGuard guard;
+  bool interrupted = false;
+  for (std::size_t i = 0; i < specs.size() && !interrupted; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
-    rows[i].e = search::EstimateFailureProbability(FactoryOf(specs[i]), config);
+    Ticker ticker(rows[i].label + ", " + a.method, place.size, root);
+    rows[i].e = search::EstimateFailureProbability(FactoryOf(specs[i]), config, ticker.Hooks(&spread.processes));
+    ticker.Stop();
+    interrupted = rows[i].e.interrupted;
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!a.json) PrintEstimate(rows[i].label, rows[i].e, wall);
+    if (root && !a.json) PrintEstimate(rows[i].label, rows[i].e, wall);
   }
+  if (!root) return 0;
+  // Interrupted: the table and chart hold the estimates finished, and the interrupted one.
+  while (!rows.empty() && rows.back().e.method.empty()) rows.pop_back();
   std::ostringstream md;
   md << "| configuration | p | 95% interval | relative error | failures | simulator steps |\n|---|---|---|---|---|---|\n";
   for (const auto& r : rows)
-    md << "| " << r.label << " | " << Fmt(r.e.p) << " | [" << Fmt(r.e.ci_low) << ", " << Fmt(r.e.ci_high) << "] | "
+    md << "| " << r.label << (r.e.interrupted ? " (interrupted)" : "") << " | " << Fmt(r.e.p) << " | [" << Fmt(r.e.ci_low) << ", " << Fmt(r.e.ci_high) << "] | "
        << Fmt(r.e.rel_error) << " | " << r.e.failures << " | " << r.e.sim_steps << " |\n";
   sim::BarChart chart;
   chart.title = "P(failure), " + a.method + ", " + std::to_string(a.budget) + " simulator steps each, 95% intervals";
@@ -215,6 +380,10 @@ int CompareCommand(const CompareConfigsArgs& a) {
     std::cout << nlohmann::json{{"estimates", j}, {"chart", a.out}}.dump() << '\n';
   } else {
     std::cout << md.str() << "chart: " << a.out << '\n';
+  }
+  if (interrupted) {
+    std::fprintf(stderr, "mldm-ast: interrupted; the table and chart hold the %zu estimates begun\n", rows.size());
+    return 130;
   }
   return 0;
 }

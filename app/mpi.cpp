@@ -87,4 +87,29 @@ std::vector<std::string> MpiSession::Gather(const std::string& mine) const {
 #endif
 }
 
+std::vector<std::string> MpiSession::AllGather(const std::string& mine) const {
+  if (size_ <= 1) return {mine};
+#ifdef MLDM_HAVE_MPI
+  if (mine.size() > 2000000000u) throw std::runtime_error("MPI: a rank's result is over 2 GB");
+  int n = static_cast<int>(mine.size());
+  std::vector<int> sizes(static_cast<std::size_t>(size_)), offsets(static_cast<std::size_t>(size_));
+  MPI_Allgather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, MPI_COMM_WORLD);
+  long long total = 0;
+  for (int r = 0; r < size_; ++r) {
+    offsets[static_cast<std::size_t>(r)] = static_cast<int>(total);
+    total += sizes[static_cast<std::size_t>(r)];
+  }
+  if (total > 2000000000LL) throw std::runtime_error("MPI: the ranks' results are over 2 GB");
+  std::string all(static_cast<std::size_t>(total), '\0');
+  MPI_Allgatherv(mine.data(), n, MPI_CHAR, all.data(), sizes.data(), offsets.data(), MPI_CHAR, MPI_COMM_WORLD);
+  std::vector<std::string> out;
+  for (int r = 0; r < size_; ++r)
+    out.push_back(all.substr(static_cast<std::size_t>(offsets[static_cast<std::size_t>(r)]),
+                             static_cast<std::size_t>(sizes[static_cast<std::size_t>(r)])));
+  return out;
+#else
+  return {mine};
+#endif
+}
+
 }  // namespace mldm

@@ -31,6 +31,8 @@ class MpiSession {
   int size() const { return size_; }
   // Rank 0 gets every rank's text, in rank order; the others get nothing.
   std::vector<std::string> Gather(const std::string& mine) const;
+  // Every rank gets every rank's text, in rank order.
+  std::vector<std::string> AllGather(const std::string& mine) const;
 
  private:
   int rank_ = 0, size_ = 1;

@@ -1,10 +1,13 @@
 #include "search/estimate.h"
 
 #include <algorithm>
+#include <cstring>
+#include <stdexcept>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <numeric>
+#include <type_traits>
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -105,6 +108,124 @@ class Workers {
   tbb::enumerable_thread_specific<Worker> local_;
 };
 
+bool Cancelled(const EstimateHooks& h) { return h.cancel && h.cancel->load(std::memory_order_relaxed); }
+
+// Results as bytes, to send between processes (the same machine type on every one: memcpy).
+class Bytes {
+ public:
+  template <typename T>
+  void Put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out_.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  void Put(const std::vector<double>& v) {
+    Put<std::uint64_t>(v.size());
+    out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+  }
+  const std::string& str() const { return out_; }
+
+ private:
+  std::string out_;
+};
+
+class Reader {
+ public:
+  explicit Reader(const std::string& s) : s_(&s) {}
+  template <typename T>
+  T Get() {
+    static_assert(std::is_trivially_copyable_v<T>);
+    T v;
+    Take(&v, sizeof v);
+    return v;
+  }
+  std::vector<double> GetVector() {
+    const std::uint64_t n = Get<std::uint64_t>();
+    if (n > (s_->size() - pos_) / sizeof(double)) throw std::runtime_error("estimate: a process sent a truncated result");
+    std::vector<double> v(static_cast<std::size_t>(n));
+    Take(v.data(), v.size() * sizeof(double));
+    return v;
+  }
+
+ private:
+  void Take(void* to, std::size_t n) {
+    if (n > s_->size() - pos_) throw std::runtime_error("estimate: a process sent a truncated result");
+    if (n > 0) std::memcpy(to, s_->data() + pos_, n);
+    pos_ += n;
+  }
+  const std::string* s_;
+  std::size_t pos_ = 0;
+};
+
+// Runs batches of indexed work (episodes, splitting runs) on this process's threads and, with
+// Processes, spreads each batch over the processes and gives every one all the results. The
+// results of a batch, and so the estimate, do not depend on threads or processes.
+class Runner {
+ public:
+  Runner(tbb::task_arena& arena, const EstimateHooks& hooks, std::int64_t budget)
+      : arena_(arena), hooks_(hooks), budget_(budget) {
+    concurrency_ = arena.max_concurrency();
+    if (Spread()) {
+      // Every process must make the same batches: they agree on the sum of their threads.
+      concurrency_ = 0;
+      for (const std::string& n : hooks_.processes->all_gather(std::to_string(arena.max_concurrency())))
+        concurrency_ += std::stoi(n);
+    }
+  }
+  int Concurrency() const { return concurrency_; }
+  bool stopped() const { return stopped_; }
+  const EstimateHooks& hooks() const { return hooks_; }
+
+  // out[j] = run(first + j) for j < n, each process running the j with j mod size = its rank.
+  // False (and nothing in `out`) when the batch was cancelled on any process: the estimate
+  // stops there.
+  template <typename T, typename Run, typename Encode, typename Decode>
+  bool Map(std::int64_t first, std::int64_t n, Run run, Encode encode, Decode decode, std::vector<T>& out) {
+    const int rank = Spread() ? hooks_.processes->rank : 0, size = Spread() ? hooks_.processes->size : 1;
+    std::vector<std::int64_t> mine;
+    for (std::int64_t j = rank; j < n; j += size) mine.push_back(j);
+    std::vector<T> got(mine.size());
+    if (!stopped_ && !Cancelled(hooks_))
+      arena_.execute([&] {
+        tbb::parallel_for(std::size_t{0}, mine.size(), [&](std::size_t k) {
+          if (!Cancelled(hooks_)) got[k] = run(first + mine[k]);
+        });
+      });
+    const bool complete = !stopped_ && !Cancelled(hooks_);
+    out.clear();
+    if (!Spread()) {
+      if (complete) out = std::move(got);
+      else stopped_ = true;
+      return complete;
+    }
+    Bytes b;
+    b.Put<std::uint8_t>(complete);
+    if (complete)
+      for (const T& g : got) encode(b, g);
+    const std::vector<std::string> all = hooks_.processes->all_gather(b.str());
+    std::vector<Reader> readers;
+    for (const std::string& a : all) {
+      readers.emplace_back(a);
+      if (!readers.back().Get<std::uint8_t>()) stopped_ = true;
+    }
+    if (stopped_) return false;
+    out.resize(static_cast<std::size_t>(n));
+    for (std::int64_t j = 0; j < n; ++j) out[static_cast<std::size_t>(j)] = decode(readers[static_cast<std::size_t>(j % size)]);
+    return true;
+  }
+
+  void Report(const std::string& stage, std::int64_t sim_steps, std::int64_t episodes, std::int64_t failures) const {
+    if (hooks_.progress) hooks_.progress({stage, sim_steps, budget_, episodes, failures});
+  }
+
+ private:
+  bool Spread() const { return hooks_.processes && hooks_.processes->size > 1; }
+  tbb::task_arena& arena_;
+  const EstimateHooks& hooks_;
+  std::int64_t budget_;
+  int concurrency_ = 1;
+  bool stopped_ = false;
+};
+
 // A Gaussian mixture proposal shared by every step: component j draws dimension i of each step
 // from N(mean[j][i], stddev[j][i]^2); a component without a proposal is the nominal.
 struct Mixture {
@@ -121,6 +242,28 @@ struct Episode {
   std::vector<double> sum, sum_sq;  // per dimension, over the steps
 };
 
+void EncodeEpisode(Bytes& b, const Episode& e) {
+  b.Put<std::uint8_t>(e.failed);
+  b.Put(e.kind);
+  b.Put(e.steps);
+  b.Put(e.log_w);
+  b.Put(e.score);
+  b.Put(e.sum);
+  b.Put(e.sum_sq);
+}
+
+Episode DecodeEpisode(Reader& r) {
+  Episode e;
+  e.failed = r.Get<std::uint8_t>() != 0;
+  e.kind = r.Get<int>();
+  e.steps = r.Get<std::int64_t>();
+  e.log_w = r.Get<double>();
+  e.score = r.Get<double>();
+  e.sum = r.GetVector();
+  e.sum_sq = r.GetVector();
+  return e;
+}
+
 double LogSumExp(const std::vector<double>& v) {
   double m = -kInf;
   for (double x : v) m = std::max(m, x);
@@ -130,8 +273,9 @@ double LogSumExp(const std::vector<double>& v) {
   return m + std::log(s);
 }
 
+// An episode from the root state; given up (its result meaningless) when cancelled.
 Episode RunEpisode(Workers::Worker& w, std::uint64_t seed, const Mixture* mixture, int max_steps,
-                   const std::vector<ast::Disturbance>& nominal) {
+                   const std::vector<ast::Disturbance>& nominal, const EstimateHooks& hooks) {
   ast::Simulation& sim = *w.sim;
   sim.Restore(*w.root);
   sim::Rng rng(seed);
@@ -157,7 +301,7 @@ Episode RunEpisode(Workers::Worker& w, std::uint64_t seed, const Mixture* mixtur
     for (std::size_t j = 0; j < mixture->weight.size(); ++j) log_weight.push_back(std::log(mixture->weight[j]));
   }
   double log_p = 0.0;
-  for (int t = 0; t < max_steps; ++t) {
+  for (int t = 0; t < max_steps && !Cancelled(hooks); ++t) {
     const std::uint64_t a = rng.NextU64();
     ast::StepResult r;
     if (mixture && mixture->component[static_cast<std::size_t>(comp)]) r = sim.StepUnder(a, *mixture->component[static_cast<std::size_t>(comp)]);
@@ -191,6 +335,7 @@ Episode RunEpisode(Workers::Worker& w, std::uint64_t seed, const Mixture* mixtur
     }
     e.score = -r.distance;
   }
+  if (hooks.live_steps) hooks.live_steps->fetch_add(e.steps, std::memory_order_relaxed);
   if (e.failed) e.score = 0.0;
   if (mixture) {
     std::vector<double> terms(log_q.size());
@@ -202,24 +347,24 @@ Episode RunEpisode(Workers::Worker& w, std::uint64_t seed, const Mixture* mixtur
 
 // Runs episodes first, first + 1, ... in parallel batches, in index order, until the budget of
 // steps is reached (the episode that reaches it is the last one counted): the same episodes
-// whatever the thread count.
+// whatever the thread or process count. `spent` (steps of earlier stages) is for progress.
 template <typename Run>
-std::vector<Episode> RunToBudget(tbb::task_arena& arena, Run run, std::int64_t budget, std::int64_t max_episodes,
-                                 std::int64_t first = 0) {
+std::vector<Episode> RunToBudget(Runner& runner, const char* stage, Run run, std::int64_t budget, std::int64_t max_episodes,
+                                 std::int64_t first = 0, std::int64_t spent = 0) {
   std::vector<Episode> out;
-  std::int64_t steps = 0;
-  const std::int64_t batch = std::max<std::int64_t>(16, 4 * arena.max_concurrency());
+  std::int64_t steps = 0, failures = 0;
+  const std::int64_t batch = std::max<std::int64_t>(16, 4 * runner.Concurrency());
   for (std::int64_t i = first; steps < budget && static_cast<std::int64_t>(out.size()) < max_episodes; i += batch) {
     const std::int64_t n = std::min(batch, max_episodes - static_cast<std::int64_t>(out.size()));
-    std::vector<Episode> eps(static_cast<std::size_t>(n));
-    arena.execute([&] {
-      tbb::parallel_for(std::int64_t{0}, n, [&](std::int64_t j) { eps[static_cast<std::size_t>(j)] = run(i + j); });
-    });
+    std::vector<Episode> eps;
+    if (!runner.Map(i, n, run, EncodeEpisode, DecodeEpisode, eps)) break;
     for (auto& e : eps) {
       if (steps >= budget || static_cast<std::int64_t>(out.size()) >= max_episodes) break;
       steps += e.steps;
+      failures += e.failed;
       out.push_back(std::move(e));
     }
+    runner.Report(stage, spent + steps, static_cast<std::int64_t>(out.size()), failures);
   }
   return out;
 }
@@ -230,20 +375,32 @@ std::int64_t Steps(const std::vector<Episode>& eps) {
   return s;
 }
 
-void Finish(Estimate& e, double level) {
+void Finish(Estimate& e, const Runner& runner) {
   e.rel_error = e.p > 0.0 ? e.std_error / e.p : kInf;
-  (void)level;
+  e.interrupted = runner.stopped();
+  if (e.interrupted) e.warnings.push_back("interrupted: the estimate is over the " + std::to_string(e.sim_steps) +
+                                          " simulator steps finished, not the whole budget");
 }
 
-Estimate MonteCarlo(Workers& workers, tbb::task_arena& arena, const EstimateConfig& c, const std::vector<ast::Disturbance>& nominal,
+Estimate MonteCarlo(Workers& workers, Runner& runner, const EstimateConfig& c, const std::vector<ast::Disturbance>& nominal,
                     const std::vector<std::string>& kinds) {
+  const std::uint64_t base = sim::SplitSeed(c.seed, "mc");
   const auto eps = RunToBudget(
-      arena, [&](std::int64_t i) { return RunEpisode(workers.Local(), sim::SplitSeed(c.seed, "mc") ^ sim::Mix64(static_cast<std::uint64_t>(i)), nullptr, c.max_steps, nominal); },
+      runner, "episodes",
+      [&](std::int64_t i) {
+        return RunEpisode(workers.Local(), base ^ sim::Mix64(static_cast<std::uint64_t>(i)), nullptr, c.max_steps, nominal, runner.hooks());
+      },
       c.budget_steps, std::numeric_limits<std::int64_t>::max());
   Estimate e;
   e.method = "mc";
   e.episodes = static_cast<std::int64_t>(eps.size());
   e.sim_steps = Steps(eps);
+  if (e.episodes == 0) {  // interrupted before the first batch was done
+    e.std_error = e.ci_high = 1.0;
+    for (const auto& k : kinds) e.by_kind[k] = {0.0, 0.0, 1.0, 0};
+    Finish(e, runner);
+    return e;
+  }
   std::vector<std::int64_t> by_kind(kinds.size(), 0);
   for (const auto& ep : eps)
     if (ep.failed) {
@@ -251,18 +408,18 @@ Estimate MonteCarlo(Workers& workers, tbb::task_arena& arena, const EstimateConf
       ++by_kind[static_cast<std::size_t>(ep.kind)];
     }
   const double n = static_cast<double>(e.episodes);
-  e.p = e.failures / n;
+  e.p = static_cast<double>(e.failures) / n;
   e.std_error = std::sqrt(e.p * (1.0 - e.p) / n);
   const BinomialInterval ci = ClopperPearson(e.failures, e.episodes, c.level);
   e.ci_low = ci.lo;
   e.ci_high = ci.hi;
   for (std::size_t k = 0; k < kinds.size(); ++k) {
     const BinomialInterval ck = ClopperPearson(by_kind[k], e.episodes, c.level);
-    e.by_kind[kinds[k]] = {by_kind[k] / n, ck.lo, ck.hi, by_kind[k]};
+    e.by_kind[kinds[k]] = {static_cast<double>(by_kind[k]) / n, ck.lo, ck.hi, by_kind[k]};
   }
   if (e.failures == 0)
     e.warnings.push_back("no failure seen: the interval's upper end is the one-sided " + std::to_string(c.level) + " bound");
-  Finish(e, c.level);
+  Finish(e, runner);
   return e;
 }
 
@@ -370,7 +527,7 @@ Mixture Fit(const std::vector<const Episode*>& elite, const std::vector<int>& la
   return m;
 }
 
-Estimate ImportanceSampling(Workers& workers, tbb::task_arena& arena, const EstimateConfig& c,
+Estimate ImportanceSampling(Workers& workers, Runner& runner, const EstimateConfig& c,
                             const std::vector<ast::Disturbance>& nominal, const std::vector<std::string>& kinds) {
   Estimate e;
   e.method = "is";
@@ -381,12 +538,13 @@ Estimate ImportanceSampling(Workers& workers, tbb::task_arena& arena, const Esti
   const std::uint64_t base = sim::SplitSeed(c.seed, "is");
   auto run = [&](const Mixture& m) {
     return [&, m](std::int64_t i) {
-      return RunEpisode(workers.Local(), base ^ sim::Mix64(static_cast<std::uint64_t>(i)), &m, c.max_steps, nominal);
+      return RunEpisode(workers.Local(), base ^ sim::Mix64(static_cast<std::uint64_t>(i)), &m, c.max_steps, nominal, runner.hooks());
     };
   };
   bool reached = false;
-  for (int it = 0; it < c.ce_iterations && !reached && used < fit_budget; ++it) {
-    const auto eps = RunToBudget(arena, run(q), fit_budget - used, c.ce_population, next);
+  for (int it = 0; it < c.ce_iterations && !reached && used < fit_budget && !runner.stopped(); ++it) {
+    const auto eps = RunToBudget(runner, "fit", run(q), fit_budget - used, c.ce_population, next, used);
+    if (runner.stopped()) break;
     next += static_cast<std::int64_t>(eps.size());
     used += Steps(eps);
     if (static_cast<int>(eps.size()) < 2) break;
@@ -406,7 +564,7 @@ Estimate ImportanceSampling(Workers& workers, tbb::task_arena& arena, const Esti
     ++e.ce_fits;
   }
   e.fit_steps = used;
-  if (!reached) e.warnings.push_back("the cross-entropy fit did not reach the failure level within its share of the budget");
+  if (!reached && !runner.stopped()) e.warnings.push_back("the cross-entropy fit did not reach the failure level within its share of the budget");
   // The final mixture keeps a share of the nominal (defensive importance sampling).
   Mixture final_q;
   for (std::size_t j = 0; j < q.weight.size(); ++j) {
@@ -422,13 +580,16 @@ Estimate ImportanceSampling(Workers& workers, tbb::task_arena& arena, const Esti
   const double sum_w = std::accumulate(final_q.weight.begin(), final_q.weight.end(), 0.0);
   for (double& w : final_q.weight) w /= sum_w;
 
-  const auto eps = RunToBudget(arena, run(final_q), c.budget_steps - used, std::numeric_limits<std::int64_t>::max(), next);
+  std::vector<Episode> eps;
+  if (!runner.stopped())
+    eps = RunToBudget(runner, "episodes", run(final_q), c.budget_steps - used, std::numeric_limits<std::int64_t>::max(), next, used);
   e.sim_steps = used + Steps(eps);
   e.episodes = static_cast<std::int64_t>(eps.size());
   const double n = static_cast<double>(e.episodes);
   if (e.episodes == 0) {
-    e.warnings.push_back("no budget left after the fit");
-    e.rel_error = kInf;
+    if (!runner.stopped()) e.warnings.push_back("no budget left after the fit");
+    e.ci_high = 1.0;
+    Finish(e, runner);
     return e;
   }
   std::vector<double> wf(eps.size(), 0.0);
@@ -471,7 +632,7 @@ Estimate ImportanceSampling(Workers& workers, tbb::task_arena& arena, const Esti
   else if (e.ess < 30.0 || e.max_weight_share > 0.3)
     e.warnings.push_back("degenerate weights: effective sample size " + std::to_string(e.ess) + ", the largest weight " +
                          std::to_string(e.max_weight_share) + " of the total; the interval is not to be trusted");
-  Finish(e, c.level);
+  Finish(e, runner);
   return e;
 }
 
@@ -498,13 +659,15 @@ struct AmsRun {
 };
 
 // Continues particle `p` (the simulation in its state after p.actions) to the end of its episode.
-void Continue(ast::Simulation& sim, Particle& p, sim::Rng& rng, const EstimateConfig& c, std::int64_t& steps) {
+void Continue(ast::Simulation& sim, Particle& p, sim::Rng& rng, const EstimateConfig& c, const EstimateHooks& hooks,
+              std::int64_t& steps) {
   if (p.done) return;
   p.done = true;  // however the loop below ends
-  while (static_cast<int>(p.actions.size()) < c.max_steps) {
+  while (static_cast<int>(p.actions.size()) < c.max_steps && !Cancelled(hooks)) {
     const std::uint64_t a = rng.NextU64();
     const ast::StepResult r = sim.Step(a);
     ++steps;
+    if (hooks.live_steps) hooks.live_steps->fetch_add(1, std::memory_order_relaxed);
     p.actions.push_back(a);
     p.score.push_back(r.event ? 0.0 : -r.distance);
     if (static_cast<int>(p.actions.size()) % c.ams_snapshot_every == 0) p.snapshots.emplace_back(static_cast<int>(p.actions.size()), sim.Save());
@@ -517,7 +680,28 @@ void Continue(ast::Simulation& sim, Particle& p, sim::Rng& rng, const EstimateCo
   }
 }
 
-AmsRun RunAms(Workers::Worker& w, std::uint64_t seed, const EstimateConfig& c, std::size_t kinds) {
+void EncodeRun(Bytes& b, const AmsRun& r) {
+  b.Put(r.p);
+  b.Put(r.p_kind);
+  b.Put(r.steps);
+  b.Put(r.levels);
+  b.Put(r.failed);
+  b.Put<std::uint8_t>(r.extinct);
+}
+
+AmsRun DecodeRun(Reader& r) {
+  AmsRun a;
+  a.p = r.Get<double>();
+  a.p_kind = r.GetVector();
+  a.steps = r.Get<std::int64_t>();
+  a.levels = r.Get<int>();
+  a.failed = r.Get<std::int64_t>();
+  a.extinct = r.Get<std::uint8_t>() != 0;
+  return a;
+}
+
+// One splitting run; given up (its result meaningless) when cancelled.
+AmsRun RunAms(Workers::Worker& w, std::uint64_t seed, const EstimateConfig& c, std::size_t kinds, const EstimateHooks& hooks) {
   ast::Simulation& sim = *w.sim;
   sim::Rng rng(seed);
   const int n = c.ams_particles;
@@ -530,10 +714,10 @@ AmsRun RunAms(Workers::Worker& w, std::uint64_t seed, const EstimateConfig& c, s
     sim.Restore(*w.root);
     p.score.push_back(s0);
     p.snapshots.emplace_back(0, w.root);
-    Continue(sim, p, rng, c, run.steps);
+    Continue(sim, p, rng, c, hooks, run.steps);
   }
   double prod = 1.0;
-  for (int it = 0; it < c.ams_max_iterations; ++it) {
+  for (int it = 0; it < c.ams_max_iterations && !Cancelled(hooks); ++it) {
     double level = kInf;
     for (const auto& p : ps) level = std::min(level, p.Final());
     if (level >= 0.0) break;  // every particle failed
@@ -563,6 +747,7 @@ AmsRun RunAms(Workers::Worker& w, std::uint64_t seed, const EstimateConfig& c, s
         sim.Step(p.actions[t]);  // replay to the branch point
         ++run.steps;
       }
+      if (hooks.live_steps) hooks.live_steps->fetch_add(static_cast<std::int64_t>(tau) - from.first, std::memory_order_relaxed);
       if (tau == src.actions.size()) {
         // The survivor passed the level only at its last step: the clone is the survivor (its
         // episode has ended; stepping on would go beyond the horizon).
@@ -570,7 +755,7 @@ AmsRun RunAms(Workers::Worker& w, std::uint64_t seed, const EstimateConfig& c, s
         p.kind = src.kind;
         p.done = true;
       } else {
-        Continue(sim, p, rng, c, run.steps);
+        Continue(sim, p, rng, c, hooks, run.steps);
       }
       ps[i] = std::move(p);
     }
@@ -584,25 +769,32 @@ AmsRun RunAms(Workers::Worker& w, std::uint64_t seed, const EstimateConfig& c, s
   return run;
 }
 
-Estimate Splitting(Workers& workers, tbb::task_arena& arena, const EstimateConfig& c, const std::vector<std::string>& kinds) {
+Estimate Splitting(Workers& workers, Runner& runner, const EstimateConfig& c, const std::vector<std::string>& kinds) {
   Estimate e;
   e.method = "ams";
   std::vector<AmsRun> runs;
-  std::int64_t steps = 0;
+  std::int64_t steps = 0, failed = 0;
   const std::uint64_t base = sim::SplitSeed(c.seed, "ams");
-  const std::int64_t batch = std::max<std::int64_t>(2, arena.max_concurrency());
+  const std::int64_t batch = std::max<std::int64_t>(2, runner.Concurrency());
   for (std::int64_t i = 0; steps < c.budget_steps; i += batch) {
-    std::vector<AmsRun> got(static_cast<std::size_t>(batch));
-    arena.execute([&] {
-      tbb::parallel_for(std::int64_t{0}, batch, [&](std::int64_t j) {
-        got[static_cast<std::size_t>(j)] = RunAms(workers.Local(), base ^ sim::Mix64(static_cast<std::uint64_t>(i + j)), c, kinds.size());
-      });
-    });
+    std::vector<AmsRun> got;
+    const auto run = [&](std::int64_t j) {
+      return RunAms(workers.Local(), base ^ sim::Mix64(static_cast<std::uint64_t>(j)), c, kinds.size(), runner.hooks());
+    };
+    if (!runner.Map(i, batch, run, EncodeRun, DecodeRun, got)) break;
     for (auto& r : got) {
       if (steps >= c.budget_steps) break;
       steps += r.steps;
+      failed += r.failed;
       runs.push_back(std::move(r));
     }
+    runner.Report("runs", steps, static_cast<std::int64_t>(runs.size()), failed);
+  }
+  if (runs.empty()) {
+    e.std_error = e.ci_high = 1.0;
+    for (const auto& k : kinds) e.by_kind[k] = {0.0, 0.0, 1.0, 0};
+    Finish(e, runner);
+    return e;
   }
   e.sim_steps = steps;
   e.episodes = static_cast<std::int64_t>(runs.size());
@@ -636,13 +828,13 @@ Estimate Splitting(Workers& workers, tbb::task_arena& arena, const EstimateConfi
   for (const auto& r : runs) extinct += r.extinct;
   if (extinct > 0) e.warnings.push_back(std::to_string(extinct) + " of " + std::to_string(runs.size()) +
                                         " splitting runs died out (every particle tied at the lowest level)");
-  Finish(e, c.level);
+  Finish(e, runner);
   return e;
 }
 
 }  // namespace
 
-Estimate EstimateFailureProbability(const SimulationFactory& factory, const EstimateConfig& config) {
+Estimate EstimateFailureProbability(const SimulationFactory& factory, const EstimateConfig& config, const EstimateHooks& hooks) {
   config.Validate();
   std::unique_ptr<ast::Simulation> probe = factory();
   const std::vector<ast::Disturbance> nominal = probe->Disturbances();
@@ -652,9 +844,10 @@ Estimate EstimateFailureProbability(const SimulationFactory& factory, const Esti
   probe.reset();
   tbb::task_arena arena(config.threads > 0 ? config.threads : tbb::task_arena::automatic);
   Workers workers(factory, config.reset_seed);
-  if (config.method == "mc") return MonteCarlo(workers, arena, config, nominal, kinds);
-  if (config.method == "is") return ImportanceSampling(workers, arena, config, nominal, kinds);
-  return Splitting(workers, arena, config, kinds);
+  Runner runner(arena, hooks, config.budget_steps);
+  if (config.method == "mc") return MonteCarlo(workers, runner, config, nominal, kinds);
+  if (config.method == "is") return ImportanceSampling(workers, runner, config, nominal, kinds);
+  return Splitting(workers, runner, config, kinds);
 }
 
 nlohmann::json ToJson(const Estimate& e) {
@@ -665,7 +858,7 @@ nlohmann::json ToJson(const Estimate& e) {
   nlohmann::json j = {{"method", e.method},        {"p", num(e.p)},           {"std_error", num(e.std_error)},
                       {"ci_low", num(e.ci_low)},   {"ci_high", num(e.ci_high)}, {"rel_error", num(e.rel_error)},
                       {"sim_steps", e.sim_steps},  {"episodes", e.episodes},  {"failures", e.failures},
-                      {"by_kind", kinds},          {"warnings", e.warnings}};
+                      {"by_kind", kinds},          {"interrupted", e.interrupted}, {"warnings", e.warnings}};
   if (e.method == "is")
     j["importance"] = {{"ess", num(e.ess)}, {"max_weight_share", num(e.max_weight_share)}, {"weight_cv", num(e.weight_cv)},
                        {"ce_fits", e.ce_fits}, {"fit_steps", e.fit_steps}};

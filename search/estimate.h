@@ -5,6 +5,7 @@
 // steps, the unit in which the methods are compared.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -68,10 +69,43 @@ struct Estimate {
   std::int64_t fit_steps = 0;
   // AMS: mean number of levels per run.
   double levels = 0.0;
+  bool interrupted = false;  // stopped by EstimateHooks::cancel before its budget was spent
   std::vector<std::string> warnings;
 };
 
-Estimate EstimateFailureProbability(const SimulationFactory& factory, const EstimateConfig& config);
+// Processes that share one estimate (MPI ranks, app/mpi.h): episode (or splitting run) i of
+// each batch is run by process i mod size, and every process gets every result, so that all of
+// them compute the estimate one process would have computed, bit for bit.
+struct Processes {
+  int rank = 0, size = 1;
+  // Collective: every process's bytes, in rank order, on every process.
+  std::function<std::vector<std::string>(const std::string&)> all_gather;
+};
+
+// Where an estimate is, after each batch of episodes (or splitting runs).
+struct EstimateProgress {
+  std::string stage;             // "episodes", "fit" (importance sampling's cross-entropy fit) or "runs"
+  std::int64_t sim_steps = 0;    // counted so far, every stage included
+  std::int64_t budget_steps = 0;
+  std::int64_t episodes = 0;     // this stage's episodes (splitting: runs)
+  std::int64_t failures = 0;     // this stage's failing episodes (splitting: failing particles)
+};
+
+struct EstimateHooks {
+  const Processes* processes = nullptr;  // null: this process alone
+  // Polled while episodes run; once true (a signal handler's flag, say) the batch running is
+  // dropped and the estimate is over the batches finished before it (Estimate::interrupted).
+  // Under MPI a stop on any process stops all of them at the same batch.
+  const std::atomic<bool>* cancel = nullptr;
+  // Counts every simulator step this process runs, as it runs them (dropped work included),
+  // for a live progress line.
+  std::atomic<std::int64_t>* live_steps = nullptr;
+  // Called on this process after each batch.
+  std::function<void(const EstimateProgress&)> progress;
+};
+
+Estimate EstimateFailureProbability(const SimulationFactory& factory, const EstimateConfig& config,
+                                    const EstimateHooks& hooks = {});
 
 nlohmann::json ToJson(const Estimate& e);
 

@@ -46,6 +46,7 @@ add_test(NAME cli.search COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/search_tes
 # 2 MPI ranks on this machine against 1 process (needs mpirun; the build without MPI skips it).
 if(MLDM_WITH_MPI AND MPIEXEC_EXECUTABLE)
   add_test(NAME cli.search_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/search_test.sh $<TARGET_FILE:mldm-ast> mpi ${MPIEXEC_EXECUTABLE})
+  add_test(NAME cli.estimate_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/estimate_test.sh $<TARGET_FILE:mldm-ast> mpi ${MPIEXEC_EXECUTABLE})
 endif()
 add_test(NAME cli.explore_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/explore_render_test.sh $<TARGET_FILE:mldm-ast>)
 
@@ -77,6 +78,6 @@ if(MLDM_SANITIZE)
   set_tests_properties(cli.bad_input cli.explore_render cli.docs_config cli.regress cli.search install.custom_simulation ${regression_tests} PROPERTIES
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
   if(TEST cli.search_mpi)
-    set_tests_properties(cli.search_mpi PROPERTIES ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+    set_tests_properties(cli.search_mpi cli.estimate_mpi PROPERTIES ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
   endif()
 endif()

@@ -3,10 +3,35 @@
 # result with 1 and 2 threads, and compare's table and chart.
 set -u
 bin="$1"
+mode="${2:-}"
+mpirun="${3:-mpirun}"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 passed=0 fail=0
 check() { if eval "$2"; then passed=$((passed + 1)); else echo "FAIL: $1"; fail=$((fail + 1)); fi; }
+# An estimate's JSON without what may differ between runs of the same estimate.
+figures() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); [d.pop(k) for k in ('wall_seconds','processes')]; print(json.dumps(d, sort_keys=True))" "$1"; }
+
+# Under mpirun (second argument "mpi"): 2 ranks give what 1 process gives, bit for bit.
+if [ "$mode" = "mpi" ]; then
+  as_root=()
+  [ "$(id -u)" = 0 ] && as_root=(--allow-run-as-root)
+  for m in mc is ams; do
+    "$bin" estimate --system walk1d --set threshold=15 --method $m --budget 60000 --seed 5 --threads 2 --json >"$tmp/one-$m.json" 2>/dev/null
+    "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" estimate --system walk1d --set threshold=15 --method $m --budget 60000 \
+      --seed 5 --threads 1 --json >"$tmp/two-$m.json" 2>"$tmp/two-$m.err"
+    check "$m: mpirun -np 2 exits 0" "[ $? -eq 0 ]"
+    check "$m: one JSON object from rank 0" "[ \$(grep -c '^{' '$tmp/two-$m.json') -eq 1 ]"
+    check "$m: 2 ranks give what 1 process gives" "[ \"\$(figures '$tmp/one-$m.json')\" = \"\$(figures '$tmp/two-$m.json')\" ]"
+  done
+  "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" compare threshold=8 threshold=10 --system walk1d --method mc --budget 20000 \
+    --out "$tmp/c2.png" --table "$tmp/c2.md" >/dev/null 2>&1
+  "$bin" compare threshold=8 threshold=10 --system walk1d --method mc --budget 20000 --out "$tmp/c1.png" --table "$tmp/c1.md" >/dev/null 2>&1
+  check "compare under mpirun: the same table" "cmp -s '$tmp/c1.md' '$tmp/c2.md'"
+  echo "$passed passed, $fail failed"
+  [ "$fail" -eq 0 ]
+  exit
+fi
 
 for m in mc is ams; do
   "$bin" estimate --system walk1d --method $m --budget 40000 --exact --threads 1 --json > "$tmp/$m-1.json" 2>/dev/null
@@ -24,5 +49,15 @@ rows=[l.split('|') for l in open('$tmp/c.md') if l.startswith('| threshold=')]
 sys.exit(0 if float(rows[0][2]) > float(rows[1][2]) else 1)\""
 "$bin" estimate --system walk1d --set threshold=20 --method is --budget 30000 --repeat 3 --exact --json > "$tmp/r.json" 2>/dev/null
 check "repeat: study keys" "python3 -c \"import json,sys; d=json.load(open('$tmp/r.json')); sys.exit(0 if d['repeat']==3 and 'relative_rmse' in d and 'coverage' in d else 1)\""
+
+# Ctrl-C: exit 130, and the estimate over the episodes finished, said to be interrupted.
+"$bin" estimate --system walk1d --set threshold=20 --method mc --budget 100000000000 --threads 2 --json >"$tmp/int.json" 2>"$tmp/int.err" &
+pid=$!
+sleep 1
+kill -INT "$pid"
+wait "$pid"
+check "Ctrl-C: exit 130" "[ $? -eq 130 ]"
+check "Ctrl-C: an interrupted estimate over what was done" "python3 -c \"import json,sys; d=json.load(open('$tmp/int.json')); sys.exit(0 if d['interrupted'] and 0 < d['sim_steps'] < d['budget'] and d['episodes'] > 0 and d['ci_high'] > 0 else 1)\""
+check "Ctrl-C: a warning says so" "grep -q 'warning: interrupted' '$tmp/int.err'"
 echo "$passed passed, $fail failed"
 [ "$fail" -eq 0 ]

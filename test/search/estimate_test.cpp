@@ -4,6 +4,9 @@
 #include "search/estimate.h"
 
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -150,6 +153,104 @@ TEST(Estimate, EveryMethodIsTheSameWhateverTheThreadCount) {
     EstimateConfig other = Config(m, 30000, 2);
     other.seed = 2;
     EXPECT_NE(EstimateFailureProbability(Walk(12), other).p, a.p) << m;
+  }
+}
+
+// Processes emulated by threads: all_gather hands every "process" every one's bytes.
+class Exchange {
+ public:
+  explicit Exchange(int size) : size_(size), slots_(static_cast<std::size_t>(size)) {}
+  std::vector<std::string> AllGather(int rank, const std::string& mine) {
+    std::unique_lock<std::mutex> lock(mu_);
+    const std::int64_t round = round_;
+    slots_[static_cast<std::size_t>(rank)] = mine;
+    if (++arrived_ == size_) {
+      result_ = slots_;
+      arrived_ = 0;
+      ++round_;
+      cv_.notify_all();
+      return result_;
+    }
+    cv_.wait(lock, [&] { return round_ != round; });
+    return result_;
+  }
+  std::int64_t rounds() const { return round_; }
+
+ private:
+  int size_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::vector<std::string> slots_, result_;
+  int arrived_ = 0;
+  std::int64_t round_ = 0;
+};
+
+TEST(Estimate, SpreadOverProcessesItIsWhatOneProcessGives) {
+  for (const std::string m : {"mc", "is", "ams"}) {
+    const Estimate one = EstimateFailureProbability(Walk(12), Config(m, 40000, 2));
+    constexpr int kSize = 3;  // an uneven split of every batch
+    Exchange exchange(kSize);
+    std::vector<Processes> procs(kSize);
+    std::vector<Estimate> got(kSize);
+    std::vector<std::thread> threads;
+    for (int r = 0; r < kSize; ++r) {
+      procs[static_cast<std::size_t>(r)] = {r, kSize, [&exchange, r](const std::string& s) { return exchange.AllGather(r, s); }};
+      threads.emplace_back([&, r] {
+        EstimateHooks hooks;
+        hooks.processes = &procs[static_cast<std::size_t>(r)];
+        got[static_cast<std::size_t>(r)] = EstimateFailureProbability(Walk(12), Config(m, 40000, 1), hooks);
+      });
+    }
+    for (auto& t : threads) t.join();
+    EXPECT_GT(exchange.rounds(), 3) << m;
+    for (const Estimate& e : got) {
+      EXPECT_EQ(e.p, one.p) << m;
+      EXPECT_EQ(e.std_error, one.std_error) << m;
+      EXPECT_EQ(e.sim_steps, one.sim_steps) << m;
+      EXPECT_EQ(e.episodes, one.episodes) << m;
+      EXPECT_EQ(e.ess, one.ess) << m;
+      EXPECT_EQ(e.levels, one.levels) << m;
+      EXPECT_FALSE(e.interrupted);
+    }
+  }
+}
+
+TEST(Estimate, AnInterruptedEstimateIsOverTheBatchesDone) {
+  for (const std::string m : {"mc", "ams"}) {
+    std::atomic<bool> cancel{false};
+    std::atomic<std::int64_t> live{0};
+    int batches = 0;
+    EstimateHooks hooks;
+    hooks.cancel = &cancel;
+    hooks.live_steps = &live;
+    hooks.progress = [&](const EstimateProgress& p) {
+      EXPECT_EQ(p.budget_steps, 10000000);
+      if (++batches == 3) cancel = true;  // stops the fourth batch
+    };
+    const Estimate e = EstimateFailureProbability(Walk(12), Config(m, 10000000, 2), hooks);
+    EXPECT_TRUE(e.interrupted) << m;
+    EXPECT_EQ(batches, 3) << m;
+    EXPECT_GT(e.sim_steps, 0) << m;
+    EXPECT_LT(e.sim_steps, 10000000) << m;
+    EXPECT_GE(live.load(), e.sim_steps) << m;
+    EXPECT_FALSE(e.warnings.empty());
+    // The same as an estimate given just the steps the interrupted one used.
+    const Estimate same = EstimateFailureProbability(Walk(12), Config(m, e.sim_steps, 2));
+    EXPECT_FALSE(same.interrupted);
+    EXPECT_EQ(same.p, e.p) << m;
+    EXPECT_EQ(same.sim_steps, e.sim_steps) << m;
+    EXPECT_EQ(same.episodes, e.episodes) << m;
+  }
+  // Cancelled before anything was done: no estimate, an interval of [0, 1].
+  std::atomic<bool> cancel{true};
+  EstimateHooks hooks;
+  hooks.cancel = &cancel;
+  for (const std::string m : {"mc", "is", "ams"}) {
+    const Estimate e = EstimateFailureProbability(Walk(12), Config(m, 100000, 2), hooks);
+    EXPECT_TRUE(e.interrupted) << m;
+    EXPECT_EQ(e.sim_steps, 0) << m;
+    EXPECT_EQ(e.p, 0.0) << m;
+    EXPECT_EQ(e.ci_high, 1.0) << m;
   }
 }
 
