@@ -3,25 +3,12 @@
 # status 2, and nothing written.
 set -u
 bin="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-passed=0
+source "$(dirname "$0")/lib.sh"
 
-expect_error() {  # expect_error "description" "substring" -- args...
-  local what="$1" needle="$2"
-  shift 3
-  local out="$tmp/out.png" log="$tmp/out.log"
-  rm -f "$out" "$log"
-  "$bin" "$@" >"$tmp/stdout" 2>"$tmp/stderr" </dev/null
-  local rc=$?
-  local lines
-  lines=$(wc -l <"$tmp/stderr")
-  if [ "$rc" -ne 2 ]; then echo "FAIL $what: exit $rc, expected 2"; cat "$tmp/stderr"; fail=$((fail + 1)); return; fi
-  if [ "$lines" -ne 1 ]; then echo "FAIL $what: $lines lines on stderr"; cat "$tmp/stderr"; fail=$((fail + 1)); return; fi
-  if ! grep -qF -- "$needle" "$tmp/stderr"; then echo "FAIL $what: stderr lacks '$needle':"; cat "$tmp/stderr"; fail=$((fail + 1)); return; fi
-  if [ -e "$out" ] || [ -e "$log" ] || ls -A "$tmp" | grep -q '\.tmp\.'; then echo "FAIL $what: a file was written"; fail=$((fail + 1)); return; fi
-  passed=$((passed + 1))
+# The commands below that would write, write $tmp/out.png or $tmp/out.log: bad input must not.
+before_error() { rm -f "$tmp/out.png" "$tmp/out.log"; }
+after_error() {
+  if [ -e "$tmp/out.png" ] || [ -e "$tmp/out.log" ] || ls -A "$tmp" | grep -q '\.tmp\.'; then echo "a file was written"; return 1; fi
 }
 
 printf '{"format": "mldm-ast/scenario@1", "bounds": ' >"$tmp/malformed.json"
@@ -75,8 +62,7 @@ expect_error "compare: bad key" "planner.kind" -- compare planner.kind=teleport 
 
 # --help works everywhere and exits 0.
 for sub in "" explore render scenario config estimate compare; do
-  if ! "$bin" $sub --help >/dev/null 2>&1; then echo "FAIL $sub --help"; fail=$((fail + 1)); else passed=$((passed + 1)); fi
+  if "$bin" $sub --help >/dev/null 2>&1; then ok; else bad "$sub --help"; fi
 done
 
-echo "$passed passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

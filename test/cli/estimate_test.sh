@@ -5,10 +5,7 @@ set -u
 bin="$1"
 mode="${2:-}"
 mpirun="${3:-mpirun}"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-passed=0 fail=0
-check() { if eval "$2"; then passed=$((passed + 1)); else echo "FAIL: $1"; fail=$((fail + 1)); fi; }
+source "$(dirname "$0")/lib.sh"
 # An estimate's JSON without what may differ between runs of the same estimate.
 figures() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); [d.pop(k) for k in ('wall_seconds','processes')]; print(json.dumps(d, sort_keys=True))" "$1"; }
 
@@ -28,9 +25,7 @@ if [ "$mode" = "mpi" ]; then
     --out "$tmp/c2.png" --table "$tmp/c2.md" >/dev/null 2>&1
   "$bin" compare threshold=8 threshold=10 --system walk1d --method mc --budget 20000 --out "$tmp/c1.png" --table "$tmp/c1.md" >/dev/null 2>&1
   check "compare under mpirun: the same table" "cmp -s '$tmp/c1.md' '$tmp/c2.md'"
-  echo "$passed passed, $fail failed"
-  [ "$fail" -eq 0 ]
-  exit
+  finish
 fi
 
 for m in mc is ams; do
@@ -59,5 +54,4 @@ wait "$pid"
 check "Ctrl-C: exit 130" "[ $? -eq 130 ]"
 check "Ctrl-C: an interrupted estimate over what was done" "python3 -c \"import json,sys; d=json.load(open('$tmp/int.json')); sys.exit(0 if d['interrupted'] and 0 < d['sim_steps'] < d['budget'] and d['episodes'] > 0 and d['ci_high'] > 0 else 1)\""
 check "Ctrl-C: a warning says so" "grep -q 'warning: interrupted' '$tmp/int.err'"
-echo "$passed passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

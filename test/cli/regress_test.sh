@@ -7,12 +7,7 @@
 # writes nothing; and a robot case, through the same steps.
 set -u
 bin="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-passed=0
-ok() { passed=$((passed + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+source "$(dirname "$0")/lib.sh"
 listing() { ls -A "$1" 2>/dev/null | sort; }
 # Changes the first action of a case: the same file with another walk.
 tamper() { awk 'f == 1 { sub(/"[0-9]+"/, "\"12345\""); f = 2 } /"actions": \[/ { f = 1 } { print }' "$1" >"$2"; }
@@ -111,19 +106,9 @@ mkdir "$tmp/empty"
 "$bin" regress run --dir "$tmp/empty" >"$tmp/run3.out" 2>&1 && grep -q "^0 cases, 0 changed" "$tmp/run3.out" && ok || { bad "run of an empty suite"; cat "$tmp/run3.out"; }
 
 # Bad input: exit 2, one line on stderr naming what is wrong, the suite unchanged.
-expect_error() {  # expect_error "description" "substring" -- args...
-  local what="$1" needle="$2"
-  shift 3
-  local before
-  before=$(listing "$suite"; cat "$suite"/*.json 2>/dev/null | md5sum)
-  "$bin" "$@" >"$tmp/stdout" 2>"$tmp/stderr" </dev/null
-  local rc=$?
-  if [ "$rc" -ne 2 ]; then bad "$what: exit $rc, expected 2"; cat "$tmp/stderr" "$tmp/stdout"; return; fi
-  if [ "$(wc -l <"$tmp/stderr")" -ne 1 ]; then bad "$what: not one line on stderr"; cat "$tmp/stderr"; return; fi
-  if ! grep -qF -- "$needle" "$tmp/stderr"; then bad "$what: stderr lacks '$needle'"; cat "$tmp/stderr"; return; fi
-  if [ "$before" != "$(listing "$suite"; cat "$suite"/*.json 2>/dev/null | md5sum)" ]; then bad "$what: the suite changed"; return; fi
-  ok
-}
+suite_state() { listing "$suite"; cat "$suite"/*.json 2>/dev/null | md5sum; }
+before_error() { suite_before=$(suite_state); }
+after_error() { if [ "$suite_before" != "$(suite_state)" ]; then echo "the suite changed"; return 1; fi; }
 printf '{"format": "mldm-ast/case@1", "system": ' >"$tmp/malformed.json"
 sed 's/"fingerprint": "[0-9a-f]*"/"fingerprint": "xyz"/' "$c2" >"$tmp/badfp.json"
 sed 's/"expect": "failure"/"expect": "maybe"/' "$f1" >"$tmp/badexpect.json"
@@ -177,5 +162,4 @@ for sub in "regress" "regress add" "regress check" "regress run"; do
   $bin $sub --help >/dev/null 2>&1 && ok || bad "$sub --help"
 done
 
-echo "$passed passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

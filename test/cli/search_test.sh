@@ -9,12 +9,7 @@ set -u
 bin="$1"
 mode="${2:-}"
 mpirun="${3:-mpirun}"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-passed=0
-ok() { passed=$((passed + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+source "$(dirname "$0")/lib.sh"
 
 # report.json without its timing, and the case files, of two campaign directories must agree.
 same_results() {  # same_results DIR1 DIR2 what
@@ -66,9 +61,7 @@ if [ "$mode" = "mpi" ]; then
   "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" search --resume "$tmp/mint" --threads 1 >/dev/null 2>"$tmp/mres.err" &&
     ok || { bad "resume under mpirun"; cat "$tmp/mres.err"; }
   same_results "$tmp/straight" "$tmp/mint" "Ctrl-C to mpirun, then resume under mpirun"
-  echo "$passed passed, $fail failed"
-  [ "$fail" -eq 0 ]
-  exit
+  finish
 fi
 
 # A campaign, as JSON.
@@ -142,16 +135,6 @@ fi
 grep -q '"complete":true' "$tmp/h.json" && ok || { bad "hours campaign not complete"; cat "$tmp/h.json"; }
 
 # Bad input: exit 2, one line on stderr.
-expect_error() {  # expect_error "description" "substring" -- args...
-  local what="$1" needle="$2"
-  shift 3
-  "$bin" "$@" >"$tmp/stdout" 2>"$tmp/stderr" </dev/null
-  local rc=$?
-  if [ "$rc" -ne 2 ]; then bad "$what: exit $rc, expected 2"; cat "$tmp/stderr"; return; fi
-  if [ "$(wc -l <"$tmp/stderr")" -ne 1 ]; then bad "$what: not one line on stderr"; cat "$tmp/stderr"; return; fi
-  if ! grep -qF -- "$needle" "$tmp/stderr"; then bad "$what: stderr lacks '$needle'"; cat "$tmp/stderr"; return; fi
-  ok
-}
 expect_error "no budget" "--iterations" -- search "${walk[@]}" --out "$tmp/x"
 expect_error "two budgets" "exactly one" -- search "${walk[@]}" --iterations 10 --hours 1 --out "$tmp/x"
 expect_error "bad cell" "--cell" -- search "${walk[@]}" --iterations 10 --cell -1 --out "$tmp/x"
@@ -175,5 +158,4 @@ grep -q '"state":"\(local\|global\|none\)"' "$tmp/robot.json" && ok || bad "robo
 for c in "$tmp/robot"/cases/*.json; do "$bin" replay "$c" >/dev/null 2>&1 && ok || bad "robot case $c"; done
 
 "$bin" search --help >/dev/null 2>&1 && ok || bad "search --help"
-echo "$passed passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

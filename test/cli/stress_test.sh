@@ -5,12 +5,7 @@
 # line and writes nothing; Ctrl-C stops a search and still leaves whole, valid files (exit 130).
 set -u
 bin="$1"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-passed=0
-ok() { passed=$((passed + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+source "$(dirname "$0")/lib.sh"
 has_key() { grep -q "\"$2\":" "$1"; }
 
 # A search, as JSON.
@@ -62,18 +57,8 @@ if [ -s "$tmp/case.png" ]; then ok; else bad "render of a case"; cat "$tmp/r.err
 if grep -q '"proposals"' "$tmp/cem/case-001-crossing.json" && "$bin" replay "$tmp/cem/case-001-crossing.json" >/dev/null; then ok; else bad "cem case"; fi
 
 # Bad input: exit 2, one line on stderr, nothing written.
-expect_error() {  # expect_error "description" "substring" -- args...
-  local what="$1" needle="$2"
-  shift 3
-  rm -rf "$tmp/out"
-  "$bin" "$@" >"$tmp/stdout" 2>"$tmp/stderr" </dev/null
-  local rc=$?
-  if [ "$rc" -ne 2 ]; then bad "$what: exit $rc, expected 2"; cat "$tmp/stderr"; return; fi
-  if [ "$(wc -l <"$tmp/stderr")" -ne 1 ]; then bad "$what: not one line on stderr"; cat "$tmp/stderr"; return; fi
-  if ! grep -qF -- "$needle" "$tmp/stderr"; then bad "$what: stderr lacks '$needle'"; cat "$tmp/stderr"; return; fi
-  if [ -e "$tmp/out" ]; then bad "$what: wrote $tmp/out"; return; fi
-  ok
-}
+before_error() { rm -rf "$tmp/out"; }
+after_error() { if [ -e "$tmp/out" ]; then echo "wrote $tmp/out"; return 1; fi; }
 printf '{"format": "mldm-ast/case@1", "system": ' >"$tmp/malformed.json"
 sed 's/"fingerprint": "[0-9a-f]*"/"fingerprint": "xyz"/' "$tmp/a/case-001-crossing.json" >"$tmp/badfp.json"
 sed 's/"system": "walk1d"/"system": "boat"/' "$tmp/a/case-001-crossing.json" >"$tmp/badsys.json"
@@ -138,5 +123,4 @@ for sub in stress replay stress-compare; do
   "$bin" $sub --help >/dev/null 2>&1 && ok || bad "$sub --help"
 done
 
-echo "$passed passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish
