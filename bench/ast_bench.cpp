@@ -65,19 +65,25 @@ void BM_MctsSearch(benchmark::State& state) {
 }
 BENCHMARK(BM_MctsSearch)->Arg(10)->Arg(50)->Arg(100)->Unit(benchmark::kMillisecond);
 
+// k = 1, alpha = 0: one child a node, so that `n` iterations grow a chain n nodes deep; with
+// `snapshots` every node keeps its state, without (the memory cap at 0) a state is replayed from
+// the root.
+ast::SolverConfig ChainConfig(int max_depth, bool snapshots) {
+  ast::SolverConfig config;
+  config.mcts.k = 1.0;
+  config.mcts.alpha = 0.0;
+  config.mcts.max_depth = max_depth;
+  config.mcts.max_snapshots = snapshots ? 1000000 : 0;
+  return config;
+}
+
 // Expanding a node at depth range(0): load its state and take the step. With snapshots
 // (range(1) = 1) that is one restore whatever the depth; without (the memory cap at 0) it
 // replays the whole path from the root.
 void BM_MctsExpandAtDepth(benchmark::State& state) {
   const int depth = static_cast<int>(state.range(0));
   ast::Walk1d walk = NoFailureWalk(depth + 1);
-  ast::SolverConfig config;
-  // k = 1, alpha = 0: one child a node, so `depth` iterations grow a chain to that depth.
-  config.mcts.k = 1.0;
-  config.mcts.alpha = 0.0;
-  config.mcts.max_depth = depth + 1;
-  config.mcts.max_snapshots = state.range(1) ? 1000000 : 0;
-  ast::Mcts mcts(walk, config);
+  ast::Mcts mcts(walk, ChainConfig(depth + 1, state.range(1) != 0));
   for (int i = 0; i < depth; ++i) mcts.Iterate();
   std::size_t node = 0;
   while (mcts.nodes()[node].depth < depth) node = mcts.nodes()[node].children.front();
@@ -98,12 +104,7 @@ BENCHMARK(BM_MctsExpandAtDepth)->ArgsProduct({{10, 50, 100}, {1, 0}})->Unit(benc
 void BM_MctsIterationAtDepth(benchmark::State& state) {
   const int depth = static_cast<int>(state.range(0));
   ast::Walk1d walk = NoFailureWalk(depth + 10);
-  ast::SolverConfig config;
-  config.mcts.k = 1.0;
-  config.mcts.alpha = 0.0;
-  config.mcts.max_depth = depth;
-  config.mcts.max_snapshots = state.range(1) ? 1000000 : 0;
-  ast::Mcts mcts(walk, config);
+  ast::Mcts mcts(walk, ChainConfig(depth, state.range(1) != 0));
   for (int i = 0; i < depth; ++i) mcts.Iterate();  // the chain
   for (auto _ : state) mcts.Iterate();
   state.SetItemsProcessed(state.iterations());
@@ -149,12 +150,7 @@ void BM_RobotMctsIterationAtDepth(benchmark::State& state) {
   search::RobotSystemConfig rc;
   rc.stress.horizon_s = depth + 5.0;
   search::RobotSystem robot(sim::LoadScenario("cave"), rc);
-  ast::SolverConfig config;
-  config.mcts.k = 1.0;
-  config.mcts.alpha = 0.0;
-  config.mcts.max_depth = depth;
-  config.mcts.max_snapshots = state.range(1) ? 1000000 : 0;
-  ast::Mcts mcts(robot, config);
+  ast::Mcts mcts(robot, ChainConfig(depth, state.range(1) != 0));
   const double before = RssMb();
   for (int i = 0; i < depth; ++i) mcts.Iterate();  // the chain
   const double growth = RssMb() - before;
