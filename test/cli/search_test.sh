@@ -61,6 +61,36 @@ if [ "$mode" = "mpi" ]; then
   "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" search --resume "$tmp/mint" --threads 1 >/dev/null 2>"$tmp/mres.err" &&
     ok || { bad "resume under mpirun"; cat "$tmp/mres.err"; }
   same_results "$tmp/straight" "$tmp/mint" "Ctrl-C to mpirun, then resume under mpirun"
+  # kill -9 of mpirun and its ranks (a machine lost): every case a rank checkpoint lists is
+  # there and replays, and resuming under mpirun ends as one process straight through.
+  "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" search "${walk[@]}" "${long[@]}" --threads 1 --checkpoint-every 0.2 \
+    --out "$tmp/mk9" >/dev/null 2>&1 &
+  pid=$!
+  for _ in $(seq 50); do
+    [ -s "$tmp/mk9/checkpoint-rank-0-of-2.json" ] && [ -s "$tmp/mk9/checkpoint-rank-1-of-2.json" ] && break
+    sleep 0.1
+  done
+  sleep 0.3
+  kill -9 $(pgrep -P "$pid") "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
+  if [ -s "$tmp/mk9/checkpoint-rank-0-of-2.json" ] && [ -s "$tmp/mk9/checkpoint-rank-1-of-2.json" ] && [ ! -e "$tmp/mk9/report.md" ]; then
+    ok
+    python3 - "$tmp/mk9" <<'EOF' >"$tmp/mk9.cases" || bad "a rank checkpoint after kill -9 is not valid JSON"
+import json, sys
+for r in (0, 1):
+    for c in json.load(open("%s/checkpoint-rank-%d-of-2.json" % (sys.argv[1], r)))["cases"]:
+        print(sys.argv[1] + "/" + c["file"])
+EOF
+    [ -s "$tmp/mk9.cases" ] && ok || bad "the rank checkpoints list no cases"
+    while read -r c; do
+      "$bin" replay "$c" >/dev/null 2>&1 && ok || bad "listed case $c missing or not replaying after kill -9"
+    done <"$tmp/mk9.cases"
+    "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" search --resume "$tmp/mk9" --threads 1 >/dev/null 2>"$tmp/mk9.err" &&
+      ok || { bad "resume under mpirun after kill -9"; cat "$tmp/mk9.err"; }
+    same_results "$tmp/straight" "$tmp/mk9" "kill -9 of mpirun, then resume under mpirun"
+  else
+    echo "note: the MPI campaign ended or wrote no checkpoints before kill -9 (a slow or fast machine); not checked"
+  fi
   finish
 fi
 
