@@ -169,12 +169,20 @@ struct Spread {
   bool root() const { return processes.rank == 0; }
 };
 
-// Checks what mpirun started, before any communication: only rank 0 reports bad input.
-MpiPlace CheckPlace() {
-  const MpiPlace place = MpiPlaceFromEnvironment();
-  if (place.size > 1 && !MpiAvailable())
-    throw sim::InputError("mpirun", "", std::to_string(place.size) + " processes", "this build has no MPI");
-  return place;
+// Runs `check` (reading and checking the input) before any communication, the same on every
+// rank: bad input is rank 0's to report (the InputError goes on); false on the other ranks,
+// which then end with status 2.
+template <typename Check>
+bool InputChecked(const MpiPlace& place, Check check) {
+  try {
+    if (place.size > 1 && !MpiAvailable())
+      throw sim::InputError("mpirun", "", std::to_string(place.size) + " processes", "this build has no MPI");
+    check();
+  } catch (const sim::InputError&) {
+    if (place.rank != 0) return false;
+    throw;
+  }
+  return true;
 }
 
 double Walk1dExactOf(const search::SystemSpec& spec) {
@@ -191,18 +199,14 @@ int EstimateCommand(const EstimateArgs& a) {
   search::SystemSpec spec;
   search::EstimateConfig config;
   search::SimulationFactory factory;
-  // Bad input is found before any communication, the same on every rank; only rank 0 says so.
-  try {
-    CheckPlace();
+  const bool good = InputChecked(place, [&] {
     spec = SystemSpecOf(a, &label);
     config = MakeConfig(a.method, a.budget, a.seed, a.reset_seed, a.threads, a.particles, a.population);
     if (a.exact && spec.kind != "walk1d") throw sim::InputError("--exact", "", "", "only for --system walk1d");
     if (a.repeat < 0 || a.repeat > 100000) throw sim::InputError("--repeat", "", std::to_string(a.repeat), "must be in [0, 1e5]");
     factory = FactoryOf(spec);
-  } catch (const sim::InputError&) {
-    if (place.rank != 0) return 2;
-    throw;
-  }
+  });
+  if (!good) return 2;
   Spread spread(place);
   const bool root = spread.root();
   InterruptGuard guard;
@@ -312,8 +316,7 @@ int CompareCommand(const CompareConfigsArgs& a) {
   search::EstimateConfig config;
   // Every configuration is read and checked before any estimate runs (and before any
   // communication: only rank 0 reports bad input).
-  try {
-    CheckPlace();
+  const bool good = InputChecked(place, [&] {
     if (a.configs.empty()) throw sim::InputError("compare", "CONFIG", "", "give at least one configuration");
     if (a.out.empty()) throw sim::InputError("--out", "", "", "give the chart's path (.png or .svg)");
     config = MakeConfig(a.method, a.budget, a.seed, a.reset_seed, a.threads, a.particles, a.population);
@@ -339,10 +342,8 @@ int CompareCommand(const CompareConfigsArgs& a) {
       FactoryOf(specs.back());
       rows.push_back({label, {}});
     }
-  } catch (const sim::InputError&) {
-    if (place.rank != 0) return 2;
-    throw;
-  }
+  });
+  if (!good) return 2;
   Spread spread(place);
   const bool root = spread.root();
   InterruptGuard guard;

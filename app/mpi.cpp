@@ -58,30 +58,48 @@ MpiSession::~MpiSession() {
 #endif
 }
 
+#ifdef MLDM_HAVE_MPI
+namespace {
+// Where each rank's text starts in the concatenation of all of them.
+std::vector<int> Offsets(const std::vector<int>& sizes) {
+  std::vector<int> offsets(sizes.size());
+  long long total = 0;
+  for (std::size_t r = 0; r < sizes.size(); ++r) {
+    offsets[r] = static_cast<int>(total);
+    total += sizes[r];
+    if (total > 2000000000LL) throw std::runtime_error("MPI: the ranks' results are over 2 GB");
+  }
+  return offsets;
+}
+
+std::vector<std::string> Split(const std::string& all, const std::vector<int>& sizes, const std::vector<int>& offsets) {
+  std::vector<std::string> out;
+  for (std::size_t r = 0; r < sizes.size(); ++r)
+    out.push_back(all.substr(static_cast<std::size_t>(offsets[r]), static_cast<std::size_t>(sizes[r])));
+  return out;
+}
+
+int CheckedSize(const std::string& mine) {
+  if (mine.size() > 2000000000u) throw std::runtime_error("MPI: a rank's result is over 2 GB");
+  return static_cast<int>(mine.size());
+}
+}  // namespace
+#endif
+
 std::vector<std::string> MpiSession::Gather(const std::string& mine) const {
   if (size_ <= 1) return {mine};
 #ifdef MLDM_HAVE_MPI
-  if (mine.size() > 2000000000u) throw std::runtime_error("MPI: a rank's result is over 2 GB");
-  int n = static_cast<int>(mine.size());
-  std::vector<int> sizes(static_cast<std::size_t>(size_)), offsets(static_cast<std::size_t>(size_));
+  int n = CheckedSize(mine);
+  std::vector<int> sizes(static_cast<std::size_t>(size_)), offsets;
   MPI_Gather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
   std::string all;
   if (rank_ == 0) {
-    long long total = 0;
-    for (int r = 0; r < size_; ++r) {
-      offsets[static_cast<std::size_t>(r)] = static_cast<int>(total);
-      total += sizes[static_cast<std::size_t>(r)];
-    }
-    if (total > 2000000000LL) throw std::runtime_error("MPI: the ranks' results are over 2 GB");
-    all.resize(static_cast<std::size_t>(total));
+    offsets = Offsets(sizes);
+    all.resize(static_cast<std::size_t>(offsets.back()) + static_cast<std::size_t>(sizes.back()));
   }
   MPI_Gatherv(mine.data(), n, MPI_CHAR, all.data(), sizes.data(), offsets.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
-  std::vector<std::string> out;
-  if (rank_ == 0)
-    for (int r = 0; r < size_; ++r)
-      out.push_back(all.substr(static_cast<std::size_t>(offsets[static_cast<std::size_t>(r)]),
-                               static_cast<std::size_t>(sizes[static_cast<std::size_t>(r)])));
-  return out;
+  if (rank_ != 0) return {};
+  return Split(all, sizes, offsets);
 #else
   return {mine};
 #endif
@@ -90,23 +108,13 @@ std::vector<std::string> MpiSession::Gather(const std::string& mine) const {
 std::vector<std::string> MpiSession::AllGather(const std::string& mine) const {
   if (size_ <= 1) return {mine};
 #ifdef MLDM_HAVE_MPI
-  if (mine.size() > 2000000000u) throw std::runtime_error("MPI: a rank's result is over 2 GB");
-  int n = static_cast<int>(mine.size());
-  std::vector<int> sizes(static_cast<std::size_t>(size_)), offsets(static_cast<std::size_t>(size_));
+  int n = CheckedSize(mine);
+  std::vector<int> sizes(static_cast<std::size_t>(size_));
   MPI_Allgather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, MPI_COMM_WORLD);
-  long long total = 0;
-  for (int r = 0; r < size_; ++r) {
-    offsets[static_cast<std::size_t>(r)] = static_cast<int>(total);
-    total += sizes[static_cast<std::size_t>(r)];
-  }
-  if (total > 2000000000LL) throw std::runtime_error("MPI: the ranks' results are over 2 GB");
-  std::string all(static_cast<std::size_t>(total), '\0');
+  const std::vector<int> offsets = Offsets(sizes);
+  std::string all(static_cast<std::size_t>(offsets.back()) + static_cast<std::size_t>(sizes.back()), '\0');
   MPI_Allgatherv(mine.data(), n, MPI_CHAR, all.data(), sizes.data(), offsets.data(), MPI_CHAR, MPI_COMM_WORLD);
-  std::vector<std::string> out;
-  for (int r = 0; r < size_; ++r)
-    out.push_back(all.substr(static_cast<std::size_t>(offsets[static_cast<std::size_t>(r)]),
-                             static_cast<std::size_t>(sizes[static_cast<std::size_t>(r)])));
-  return out;
+  return Split(all, sizes, offsets);
 #else
   return {mine};
 #endif
