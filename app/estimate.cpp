@@ -75,8 +75,8 @@ void PrintEstimate(const std::string& label, const search::Estimate& e, double s
 // it moves while a long batch (a splitting run of the robot takes minutes) is running.
 class Ticker {
  public:
-  Ticker(std::string label, int processes, bool show)
-      : label_(std::move(label)), processes_(processes), show_(show), t0_(std::chrono::steady_clock::now()) {
+  Ticker(std::string label, std::int64_t budget, int processes, bool show)
+      : label_(std::move(label)), budget_(budget), processes_(processes), show_(show), t0_(std::chrono::steady_clock::now()) {
     if (show_) thread_ = std::thread([this] { Loop(); });
   }
   ~Ticker() { Stop(); }
@@ -111,22 +111,23 @@ class Ticker {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
     // Batches are counted when done, by every process; the live count is this process's.
     const std::int64_t steps = std::max(last_.sim_steps, live_.load() * processes_);
-    const std::int64_t budget = std::max<std::int64_t>(1, last_.budget_steps);
     char text[512];
     std::snprintf(text, sizeof text, "%s: %s%lld of %lld simulator steps (%.0f%%), %.0f s elapsed", label_.c_str(),
-                  processes_ > 1 ? "about " : "", static_cast<long long>(steps), static_cast<long long>(last_.budget_steps),
-                  100.0 * std::min(1.0, static_cast<double>(steps) / static_cast<double>(budget)), elapsed);
+                  processes_ > 1 ? "about " : "", static_cast<long long>(steps), static_cast<long long>(budget_),
+                  100.0 * std::min(1.0, static_cast<double>(steps) / static_cast<double>(budget_)), elapsed);
     std::string line = text;
-    if (steps > 0 && last_.budget_steps > steps) {
-      std::snprintf(text, sizeof text, ", about %.0f s left", elapsed * static_cast<double>(last_.budget_steps - steps) / static_cast<double>(steps));
+    if (steps > 0 && budget_ > steps) {
+      std::snprintf(text, sizeof text, ", about %.0f s left", elapsed * static_cast<double>(budget_ - steps) / static_cast<double>(steps));
       line += text;
     }
-    if (!last_.stage.empty()) {
-      const bool runs = last_.stage == "runs";
-      std::snprintf(text, sizeof text, "; %s: %lld %s done, %lld failing", last_.stage == "fit" ? "cross-entropy fit" : last_.stage.c_str(),
-                    static_cast<long long>(last_.episodes), runs ? "runs" : "episodes", static_cast<long long>(last_.failures));
+    if (last_.stage == "runs") {
+      std::snprintf(text, sizeof text, "; %lld splitting runs done, %lld failing particles", static_cast<long long>(last_.episodes),
+                    static_cast<long long>(last_.failures));
       line += text;
-      if (runs) line += " particles";
+    } else if (!last_.stage.empty()) {
+      std::snprintf(text, sizeof text, "; %s%lld episodes, %lld failing", last_.stage == "fit" ? "cross-entropy fit: " : "",
+                    static_cast<long long>(last_.episodes), static_cast<long long>(last_.failures));
+      line += text;
     }
     return line;
   }
@@ -146,6 +147,7 @@ class Ticker {
   }
 
   std::string label_;
+  std::int64_t budget_;
   int processes_;
   bool show_;
   std::chrono::steady_clock::time_point t0_;
@@ -213,7 +215,7 @@ int EstimateCommand(const EstimateArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string what = label + ", " + a.method + (place.size > 1 ? ", " + std::to_string(place.size) + " processes" : "");
   if (a.repeat == 0) {
-    Ticker ticker(what, place.size, root);
+    Ticker ticker(what, config.budget_steps, place.size, root);
     const search::Estimate e = search::EstimateFailureProbability(factory, config, ticker.Hooks(&spread.processes));
     ticker.Stop();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -350,7 +352,7 @@ int CompareCommand(const CompareConfigsArgs& a) {
   bool interrupted = false;
   for (std::size_t i = 0; i < specs.size() && !interrupted; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
-    Ticker ticker(rows[i].label + ", " + a.method, place.size, root);
+    Ticker ticker(rows[i].label + ", " + a.method, config.budget_steps, place.size, root);
     rows[i].e = search::EstimateFailureProbability(FactoryOf(specs[i]), config, ticker.Hooks(&spread.processes));
     ticker.Stop();
     interrupted = rows[i].e.interrupted;

@@ -75,9 +75,13 @@ add_test(NAME install.custom_simulation
 if(MLDM_SANITIZE)
   # Applies to the tests discovered above at ctest time, and to the command-line tests.
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/sanitizer_env.cmake)
-  set_tests_properties(cli.bad_input cli.explore_render cli.docs_config cli.regress cli.search install.custom_simulation ${regression_tests} PROPERTIES
+  set_tests_properties(cli.bad_input cli.explore_render cli.docs_config cli.regress cli.search cli.estimate cli.stress cli.evaluate install.custom_simulation ${regression_tests} PROPERTIES
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
   if(TEST cli.search_mpi)
-    set_tests_properties(cli.search_mpi cli.estimate_mpi PROPERTIES ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+    # Open MPI leaks from plugins it unloads at MPI_Finalize (frames of "<unknown module>", which
+    # no suppression can name), so the MPI tests run without leak checking; address and
+    # undefined-behaviour checks stay on, and the same code's leaks are checked by the
+    # single-process tests (cli.search, cli.estimate, the unit tests).
+    set_tests_properties(cli.search_mpi cli.estimate_mpi PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
   endif()
 endif()
