@@ -121,8 +121,8 @@ class Ticker {
       line += text;
     }
     if (last_.stage == "runs") {
-      // (Every particle of a finished run has failed: the failures say nothing more.)
-      std::snprintf(text, sizeof text, "; %lld splitting runs done", static_cast<long long>(last_.episodes));
+      std::snprintf(text, sizeof text, "; %lld splitting runs done, %lld failing particles", static_cast<long long>(last_.episodes),
+                    static_cast<long long>(last_.failures));
       line += text;
     } else if (!last_.stage.empty()) {
       std::snprintf(text, sizeof text, "; %s%lld episodes, %lld failing", last_.stage == "fit" ? "cross-entropy fit: " : "",
