@@ -321,6 +321,13 @@ int CompareCommand(const CompareConfigsArgs& a) {
   const bool good = InputChecked(place, [&] {
     if (a.configs.empty()) throw sim::InputError("compare", "CONFIG", "", "give at least one configuration");
     if (a.out.empty()) throw sim::InputError("--out", "", "", "give the chart's path (.png or .svg)");
+    const std::string ext = std::filesystem::path(a.out).extension().string();
+    if (ext != ".png" && ext != ".svg") throw sim::InputError(a.out, "--out", a.out, "the chart must end in .png or .svg");
+    for (const std::string& f : {a.out, a.table}) {
+      const std::filesystem::path dir = std::filesystem::path(f).parent_path();
+      if (!f.empty() && !dir.empty() && !std::filesystem::is_directory(dir))
+        throw sim::InputError(f, "", dir.string(), "no such directory");
+    }
     config = MakeConfig(a.method, a.budget, a.seed, a.reset_seed, a.threads, a.particles, a.population);
     for (const std::string& c : a.configs) {
       SystemArgs s;

@@ -544,7 +544,7 @@ RunOutcome RunCampaign(const CampaignSpec& spec, const RunOptions& o, const Chec
   if (ec) throw sim::InputError(o.out, "--out", o.out, "cannot create the directory: " + ec.message());
   if (resume) {
     // The temporary files of writes that a kill -9 cut short (".NAME.tmp.PID"): this rank's
-    // checkpoint's, and on rank 0 the cases' and pictures' (only rank 0 writes those).
+    // checkpoint's and cases', and on rank 0 the merged cases' and the pictures'.
     const std::string mine = "." + std::filesystem::path(CheckpointPath(o.out, o.rank, o.ranks)).filename().string() + ".tmp.";
     auto clean = [&](const std::filesystem::path& folder, const std::string& prefix) {
       std::error_code e;
@@ -554,6 +554,7 @@ RunOutcome RunCampaign(const CampaignSpec& spec, const RunOptions& o, const Chec
       }
     };
     clean(o.out, mine);
+    if (o.ranks > 1) clean(std::filesystem::path(o.out) / CasesFolder(o.rank, o.ranks), ".");
     if (o.rank == 0) {
       clean(std::filesystem::path(o.out) / "cases", ".");
       clean(std::filesystem::path(o.out) / "pictures", ".");

@@ -122,6 +122,10 @@ class Bytes {
     Put<std::uint64_t>(v.size());
     out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
   }
+  void PutText(const std::string& t) {
+    Put<std::uint64_t>(t.size());
+    out_ += t;
+  }
   const std::string& str() const { return out_; }
 
  private:
@@ -137,6 +141,13 @@ class Reader {
     T v;
     Take(&v, sizeof v);
     return v;
+  }
+  std::string GetText() {
+    const std::uint64_t n = Get<std::uint64_t>();
+    if (n > s_->size() - pos_) throw std::runtime_error("estimate: a process sent a truncated result");
+    std::string t = s_->substr(pos_, static_cast<std::size_t>(n));
+    pos_ += static_cast<std::size_t>(n);
+    return t;
   }
   std::vector<double> GetVector() {
     const std::uint64_t n = Get<std::uint64_t>();
@@ -177,19 +188,26 @@ class Runner {
 
   // out[j] = run(first + j) for j < n, each process running the j with j mod size = its rank.
   // False (and nothing in `out`) when the batch was cancelled on any process: the estimate
-  // stops there.
+  // stops there. An error on any process is thrown on every one, after the exchange (so that
+  // none waits for the others for ever).
   template <typename T, typename Run, typename Encode, typename Decode>
   bool Map(std::int64_t first, std::int64_t n, Run run, Encode encode, Decode decode, std::vector<T>& out) {
     const int rank = Spread() ? hooks_.processes->rank : 0, size = Spread() ? hooks_.processes->size : 1;
     std::vector<std::int64_t> mine;
     for (std::int64_t j = rank; j < n; j += size) mine.push_back(j);
     std::vector<T> got(mine.size());
-    if (!stopped_ && !Cancelled(hooks_))
-      arena_.execute([&] {
-        tbb::parallel_for(std::size_t{0}, mine.size(), [&](std::size_t k) {
-          if (!Cancelled(hooks_)) got[k] = run(first + mine[k]);
+    std::string error;
+    try {
+      if (!stopped_ && !Cancelled(hooks_))
+        arena_.execute([&] {
+          tbb::parallel_for(std::size_t{0}, mine.size(), [&](std::size_t k) {
+            if (!Cancelled(hooks_)) got[k] = run(first + mine[k]);
+          });
         });
-      });
+    } catch (const std::exception& e) {
+      if (!Spread()) throw;
+      error = e.what();
+    }
     const bool complete = !stopped_ && !Cancelled(hooks_);
     out.clear();
     if (!Spread()) {
@@ -197,20 +215,38 @@ class Runner {
       else stopped_ = true;
       return complete;
     }
+    // Each process's status first: 0 cancelled, 1 done (its results follow), 2 failed (the
+    // error follows).
     Bytes b;
-    b.Put<std::uint8_t>(complete);
-    if (complete)
+    b.Put<std::uint8_t>(!error.empty() ? 2 : complete ? 1 : 0);
+    if (!error.empty()) b.PutText(error);
+    else if (complete)
       for (const T& g : got) encode(b, g);
     const std::vector<std::string> all = hooks_.processes->all_gather(b.str());
     std::vector<Reader> readers;
-    for (const std::string& a : all) {
-      readers.emplace_back(a);
-      if (!readers.back().Get<std::uint8_t>()) stopped_ = true;
+    for (std::size_t r = 0; r < all.size(); ++r) {
+      readers.emplace_back(all[r]);
+      const std::uint8_t status = readers.back().Get<std::uint8_t>();
+      if (status == 2) throw std::runtime_error("process " + std::to_string(r) + ": " + readers.back().GetText());
+      if (status == 0) stopped_ = true;
     }
     if (stopped_) return false;
     out.resize(static_cast<std::size_t>(n));
     for (std::int64_t j = 0; j < n; ++j) out[static_cast<std::size_t>(j)] = decode(readers[static_cast<std::size_t>(j % size)]);
     return true;
+  }
+
+  // Rank 0's `value` on every process (encode it, decode it back): what a process computed from
+  // the shared results, when the processes' arithmetic may differ in the last bits (other
+  // machines, another libm) and what follows must not.
+  template <typename T, typename Encode, typename Decode>
+  T RankZeros(const T& value, Encode encode, Decode decode) {
+    if (!Spread()) return value;
+    Bytes b;
+    if (hooks_.processes->rank == 0) encode(b, value);
+    const std::vector<std::string> all = hooks_.processes->all_gather(b.str());
+    Reader r(all.front());
+    return decode(r);
   }
 
   void Report(const std::string& stage, std::int64_t sim_steps, std::int64_t episodes, std::int64_t failures) const {
@@ -232,6 +268,35 @@ struct Mixture {
   std::vector<double> weight;
   std::vector<std::optional<ast::Proposal>> component;
 };
+
+void EncodeMixture(Bytes& b, const Mixture& m) {
+  b.Put(m.weight);
+  b.Put<std::uint64_t>(m.component.size());
+  for (const auto& c : m.component) {
+    b.Put<std::uint8_t>(c.has_value());
+    if (c) {
+      b.Put(c->mean);
+      b.Put(c->stddev);
+    }
+  }
+}
+
+Mixture DecodeMixture(Reader& r) {
+  Mixture m;
+  m.weight = r.GetVector();
+  const std::uint64_t n = r.Get<std::uint64_t>();
+  for (std::uint64_t i = 0; i < n; ++i) {
+    if (!r.Get<std::uint8_t>()) {
+      m.component.push_back(std::nullopt);
+      continue;
+    }
+    ast::Proposal q;
+    q.mean = r.GetVector();
+    q.stddev = r.GetVector();
+    m.component.push_back(std::move(q));
+  }
+  return m;
+}
 
 struct Episode {
   bool failed = false;
@@ -558,7 +623,8 @@ Estimate ImportanceSampling(Workers& workers, Runner& runner, const EstimateConf
       if (ep->score >= std::min(gamma, 0.0)) elite.push_back(ep);
     if (gamma >= 0.0) reached = true;  // the elite are all failures: the last fit
     const std::vector<int> label = Cluster(elite, c.mixture);
-    const Mixture fitted = Fit(elite, label, c.mixture, nominal, c.min_stddev);
+    // Every process fits the same elite; rank 0's fit is the one all of them use.
+    const Mixture fitted = runner.RankZeros(Fit(elite, label, c.mixture, nominal, c.min_stddev), EncodeMixture, DecodeMixture);
     if (fitted.weight.empty()) break;
     q = fitted;
     ++e.ce_fits;
@@ -586,9 +652,11 @@ Estimate ImportanceSampling(Workers& workers, Runner& runner, const EstimateConf
   e.sim_steps = used + Steps(eps);
   e.episodes = static_cast<std::int64_t>(eps.size());
   const double n = static_cast<double>(e.episodes);
-  if (e.episodes == 0) {
+  if (e.episodes == 0) {  // no budget left after the fit, or interrupted before the estimate's first batch
     if (!runner.stopped()) e.warnings.push_back("no budget left after the fit");
-    e.ci_high = 1.0;
+    e.std_error = e.ci_high = 1.0;
+    e.weight_cv = kInf;
+    for (const auto& k : kinds) e.by_kind[k] = {0.0, 0.0, 1.0, 0};
     Finish(e, runner);
     return e;
   }

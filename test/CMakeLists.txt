@@ -34,7 +34,8 @@ add_executable(mldm_tests
 )
 target_link_libraries(mldm_tests PRIVATE mldm::search GTest::gtest_main GTest::gmock)
 target_compile_definitions(mldm_tests PRIVATE MLDM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(mldm_tests DISCOVERY_TIMEOUT 60)
+# A hang (processes waiting on each other, say) fails in 5 minutes rather than ctest's 25.
+gtest_discover_tests(mldm_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 add_test(NAME cli.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.docs_config COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/docs_config_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})

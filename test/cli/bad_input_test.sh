@@ -59,6 +59,9 @@ expect_error "estimate: bad walk parameter" "threshold" -- estimate --system wal
 expect_error "estimate: --exact on the robot" "--exact" -- estimate --scenario maze --method mc --budget 10 --exact
 expect_error "compare: neither file nor key=value" "nonsense" -- compare nonsense --system walk1d --budget 100 --out "$tmp/c.png"
 expect_error "compare: bad key" "planner.kind" -- compare planner.kind=teleport --scenario maze --budget 100 --out "$tmp/c.png"
+# Found before any estimate runs (this one would take hours).
+expect_error "compare: chart type" "must end in .png or .svg" -- compare threshold=8 --system walk1d --budget 100000000000 --out "$tmp/c.jpg"
+expect_error "compare: table folder" "no such directory" -- compare threshold=8 --system walk1d --budget 100000000000 --out "$tmp/c.png" --table "$tmp/none/t.md"
 
 # --help works everywhere and exits 0.
 for sub in "" explore render scenario config estimate compare; do

@@ -46,10 +46,16 @@ sys.exit(0 if float(rows[0][2]) > float(rows[1][2]) else 1)\""
 check "repeat: study keys" "python3 -c \"import json,sys; d=json.load(open('$tmp/r.json')); sys.exit(0 if d['repeat']==3 and 'relative_rmse' in d and 'coverage' in d else 1)\""
 
 # Ctrl-C: exit 130, and the estimate over the episodes finished, said to be interrupted.
+# A background job of a script starts with SIGINT ignored until the command installs its
+# handler, so the signal is sent until the command stops (at most 60 s).
 "$bin" estimate --system walk1d --set threshold=20 --method mc --budget 100000000000 --threads 2 --json >"$tmp/int.json" 2>"$tmp/int.err" &
 pid=$!
 sleep 1
-kill -INT "$pid"
+for _ in $(seq 120); do
+  kill -INT "$pid" 2>/dev/null || break
+  sleep 0.5
+done
+kill -9 "$pid" 2>/dev/null && echo "FAIL: estimate did not stop on SIGINT"
 wait "$pid"
 check "Ctrl-C: exit 130" "[ $? -eq 130 ]"
 check "Ctrl-C: an interrupted estimate over what was done" "python3 -c \"import json,sys; d=json.load(open('$tmp/int.json')); sys.exit(0 if d['interrupted'] and 0 < d['sim_steps'] < d['budget'] and d['episodes'] > 0 and d['ci_high'] > 0 else 1)\""

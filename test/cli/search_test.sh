@@ -66,11 +66,12 @@ if [ "$mode" = "mpi" ]; then
   "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" search "${walk[@]}" "${long[@]}" --threads 1 --checkpoint-every 0.2 \
     --out "$tmp/mk9" >/dev/null 2>&1 &
   pid=$!
-  for _ in $(seq 50); do
-    [ -s "$tmp/mk9/checkpoint-rank-0-of-2.json" ] && [ -s "$tmp/mk9/checkpoint-rank-1-of-2.json" ] && break
+  # Until both ranks have checkpointed and one of them lists a case (at most 20 s).
+  for _ in $(seq 200); do
+    [ -s "$tmp/mk9/checkpoint-rank-0-of-2.json" ] && [ -s "$tmp/mk9/checkpoint-rank-1-of-2.json" ] &&
+      grep -q '"file":' "$tmp/mk9"/checkpoint-rank-*-of-2.json 2>/dev/null && break
     sleep 0.1
   done
-  sleep 0.3
   kill -9 $(pgrep -P "$pid") "$pid" 2>/dev/null
   wait "$pid" 2>/dev/null
   if [ -s "$tmp/mk9/checkpoint-rank-0-of-2.json" ] && [ -s "$tmp/mk9/checkpoint-rank-1-of-2.json" ] && [ ! -e "$tmp/mk9/report.md" ]; then

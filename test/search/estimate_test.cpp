@@ -215,6 +215,48 @@ TEST(Estimate, SpreadOverProcessesItIsWhatOneProcessGives) {
   }
 }
 
+// A simulation that fails on its first step.
+class Broken final : public ast::Simulation {
+ public:
+  std::vector<ast::Disturbance> Disturbances() const override { return {{"x", 0.0, 1.0}}; }
+  std::vector<std::string> EventKinds() const override { return {"tail"}; }
+  void Reset(std::uint64_t) override {}
+  ast::StepResult Step(std::uint64_t) override { throw std::runtime_error("broken simulator"); }
+  double Distance() const override { return 1.0; }
+  std::shared_ptr<const ast::SimState> Save() const override { return std::make_shared<ast::SimState>(); }
+  void Restore(const ast::SimState&) override {}
+};
+
+TEST(Estimate, AnErrorOnOneProcessIsAnErrorOnAllOfThem) {
+  // Process 1's simulator throws: every process must end with its error rather than wait for
+  // the others at the next exchange.
+  for (const std::string m : {"mc", "ams"}) {
+    constexpr int kSize = 3;
+    Exchange exchange(kSize);
+    std::vector<Processes> procs(kSize);
+    std::vector<std::string> errors(kSize);
+    std::vector<std::thread> threads;
+    for (int r = 0; r < kSize; ++r) {
+      procs[static_cast<std::size_t>(r)] = {r, kSize, [&exchange, r](const std::string& s) { return exchange.AllGather(r, s); }};
+      threads.emplace_back([&, r] {
+        EstimateHooks hooks;
+        hooks.processes = &procs[static_cast<std::size_t>(r)];
+        SimulationFactory factory = [r]() -> std::unique_ptr<ast::Simulation> {
+          if (r == 1) return std::make_unique<Broken>();
+          return std::make_unique<GaussianTail>();
+        };
+        try {
+          EstimateFailureProbability(factory, Config(m, 10000, 1), hooks);
+        } catch (const std::runtime_error& e) {
+          errors[static_cast<std::size_t>(r)] = e.what();
+        }
+      });
+    }
+    for (auto& t : threads) t.join();
+    for (const std::string& e : errors) EXPECT_EQ(e, "process 1: broken simulator") << m;
+  }
+}
+
 TEST(Estimate, AnInterruptedEstimateIsOverTheBatchesDone) {
   for (const std::string m : {"mc", "ams"}) {
     std::atomic<bool> cancel{false};
