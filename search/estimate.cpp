@@ -798,9 +798,9 @@ AmsRun RunAms(Workers::Worker& w, std::uint64_t seed, const EstimateConfig& c, s
     }
     prod *= static_cast<double>(alive.size()) / n;
     ++run.levels;
-    const std::vector<Particle> before = ps;
+    // The survivors are not touched while the killed are replaced: no copy of them is needed.
     for (std::size_t i : killed) {
-      const Particle& src = before[alive[rng.Below(alive.size())]];
+      const Particle& src = ps[alive[rng.Below(alive.size())]];
       // The first step at which the survivor's score exceeds the level: branch there.
       std::size_t tau = 0;
       while (src.score[tau] <= level) ++tau;
