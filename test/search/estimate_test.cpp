@@ -185,24 +185,34 @@ class Exchange {
   std::int64_t round_ = 0;
 };
 
+// Runs body(hooks, rank) on `size` processes emulated by threads, sharing one Exchange; returns
+// how many exchanges there were.
+template <typename Body>
+std::int64_t OnProcesses(int size, Body body) {
+  Exchange exchange(size);
+  std::vector<Processes> procs(static_cast<std::size_t>(size));
+  std::vector<std::thread> threads;
+  for (int r = 0; r < size; ++r) {
+    procs[static_cast<std::size_t>(r)] = {r, size, [&exchange, r](const std::string& s) { return exchange.AllGather(r, s); }};
+    threads.emplace_back([&, r] {
+      EstimateHooks hooks;
+      hooks.processes = &procs[static_cast<std::size_t>(r)];
+      body(hooks, r);
+    });
+  }
+  for (auto& t : threads) t.join();
+  return exchange.rounds();
+}
+
 TEST(Estimate, SpreadOverProcessesItIsWhatOneProcessGives) {
   for (const std::string m : {"mc", "is", "ams"}) {
     const Estimate one = EstimateFailureProbability(Walk(12), Config(m, 40000, 2));
     constexpr int kSize = 3;  // an uneven split of every batch
-    Exchange exchange(kSize);
-    std::vector<Processes> procs(kSize);
     std::vector<Estimate> got(kSize);
-    std::vector<std::thread> threads;
-    for (int r = 0; r < kSize; ++r) {
-      procs[static_cast<std::size_t>(r)] = {r, kSize, [&exchange, r](const std::string& s) { return exchange.AllGather(r, s); }};
-      threads.emplace_back([&, r] {
-        EstimateHooks hooks;
-        hooks.processes = &procs[static_cast<std::size_t>(r)];
-        got[static_cast<std::size_t>(r)] = EstimateFailureProbability(Walk(12), Config(m, 40000, 1), hooks);
-      });
-    }
-    for (auto& t : threads) t.join();
-    EXPECT_GT(exchange.rounds(), 3) << m;
+    const std::int64_t rounds = OnProcesses(kSize, [&](const EstimateHooks& hooks, int r) {
+      got[static_cast<std::size_t>(r)] = EstimateFailureProbability(Walk(12), Config(m, 40000, 1), hooks);
+    });
+    EXPECT_GT(rounds, 3) << m;
     for (const Estimate& e : got) {
       EXPECT_EQ(e.p, one.p) << m;
       EXPECT_EQ(e.std_error, one.std_error) << m;
@@ -232,27 +242,18 @@ TEST(Estimate, AnErrorOnOneProcessIsAnErrorOnAllOfThem) {
   // the others at the next exchange.
   for (const std::string m : {"mc", "ams"}) {
     constexpr int kSize = 3;
-    Exchange exchange(kSize);
-    std::vector<Processes> procs(kSize);
     std::vector<std::string> errors(kSize);
-    std::vector<std::thread> threads;
-    for (int r = 0; r < kSize; ++r) {
-      procs[static_cast<std::size_t>(r)] = {r, kSize, [&exchange, r](const std::string& s) { return exchange.AllGather(r, s); }};
-      threads.emplace_back([&, r] {
-        EstimateHooks hooks;
-        hooks.processes = &procs[static_cast<std::size_t>(r)];
-        SimulationFactory factory = [r]() -> std::unique_ptr<ast::Simulation> {
-          if (r == 1) return std::make_unique<Broken>();
-          return std::make_unique<GaussianTail>();
-        };
-        try {
-          EstimateFailureProbability(factory, Config(m, 10000, 1), hooks);
-        } catch (const std::runtime_error& e) {
-          errors[static_cast<std::size_t>(r)] = e.what();
-        }
-      });
-    }
-    for (auto& t : threads) t.join();
+    OnProcesses(kSize, [&](const EstimateHooks& hooks, int r) {
+      SimulationFactory factory = [r]() -> std::unique_ptr<ast::Simulation> {
+        if (r == 1) return std::make_unique<Broken>();
+        return std::make_unique<GaussianTail>();
+      };
+      try {
+        EstimateFailureProbability(factory, Config(m, 10000, 1), hooks);
+      } catch (const std::runtime_error& e) {
+        errors[static_cast<std::size_t>(r)] = e.what();
+      }
+    });
     for (const std::string& e : errors) EXPECT_EQ(e, "process 1: broken simulator") << m;
   }
 }
