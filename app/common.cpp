@@ -59,11 +59,7 @@ Setup MakeSetup(const SystemArgs& a) {
   if (!a.planner.empty()) config.registry.Set("planner.kind=" + a.planner);
   config.Load(a.config, a.sets);
   const sim::ScenarioSpec scenario = sim::LoadScenario(a.scenario);
-  s.spec.kind = "robot";
-  s.spec.scenario = scenario.source;
-  s.spec.planner = config.planner.kind;
-  s.spec.configuration = config.registry.ToJson();
-  s.spec.configuration.erase("ast");
+  s.spec = search::RobotSpecOf(scenario.source, config);
   s.label = (scenario.name.empty() ? a.scenario : scenario.name) + ", " + s.spec.planner;
   return s;
 }

@@ -16,6 +16,10 @@
 #include "ast/walk1d.h"
 #include "search/system.h"
 
+namespace mldm {
+struct Configuration;  // search/configuration.h
+}
+
 namespace mldm::search {
 
 inline constexpr const char* kCaseFormat = "mldm-ast/case@1";
@@ -30,6 +34,10 @@ struct SystemSpec {
   // defaults; unknown keys and bad values are sim::InputErrors.
   nlohmann::json configuration = nlohmann::json::object();
 };
+
+// The spec of the robot on `scenario` with `config` (its planner.kind and every parameter;
+// the solver's ast.* keys, if registered, left out: they are not the system's).
+SystemSpec RobotSpecOf(const nlohmann::json& scenario_source, const mldm::Configuration& config);
 
 // Builds the system: a Walk1dSystem, or a RobotSystem from sim::ScenarioFromSource and a
 // Configuration loaded from `spec.configuration` (with planner.kind = spec.planner). Bad

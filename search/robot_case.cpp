@@ -10,6 +10,16 @@
 
 namespace mldm::search {
 
+SystemSpec RobotSpecOf(const nlohmann::json& scenario_source, const mldm::Configuration& config) {
+  SystemSpec spec;
+  spec.kind = "robot";
+  spec.scenario = scenario_source;
+  spec.planner = config.planner.kind;
+  spec.configuration = config.registry.ToJson();
+  spec.configuration.erase("ast");
+  return spec;
+}
+
 namespace {
 
 RobotSystemConfig RobotConfigFromSpec(const SystemSpec& spec, const std::string& origin) {

@@ -303,10 +303,7 @@ TEST(Campaign, RobotClustersCarryTheActivePolicy) {
   Configuration config;
   config.Load("", {"stress.horizon_s=30", "stress.stuck_window_s=3"});
   CampaignSpec spec;
-  spec.system.kind = "robot";
-  spec.system.scenario = sim::LoadScenario("maze:3").source;
-  spec.system.planner = "mldm";
-  spec.system.configuration = config.registry.ToJson();
+  spec.system = RobotSpecOf(sim::LoadScenario("maze:3").source, config);  // planner mldm, the default
   spec.label = "maze, mldm";
   spec.seed = 3;  // finds a stuck case in these 12 iterations
   spec.tree_iterations = 3;

@@ -298,12 +298,7 @@ TEST(SolverMonitor, SeesEveryIterationAndStopsTheSearch) {
 SystemSpec RobotSpec() {
   Configuration config;
   config.Load("", {"stress.horizon_s=30", "stress.stuck_window_s=3"});
-  SystemSpec spec;
-  spec.kind = "robot";
-  spec.scenario = sim::LoadScenario("maze:3").source;
-  spec.planner = config.planner.kind;
-  spec.configuration = config.registry.ToJson();
-  return spec;
+  return RobotSpecOf(sim::LoadScenario("maze:3").source, config);
 }
 
 std::vector<Case> FindRobotCases(std::uint64_t seed) { return FindCases("mcts", seed, RobotSpec(), {12, 0, 0.0}); }

@@ -193,11 +193,7 @@ TEST(Regression, TheSuiteIsItsJsonFilesInOrder) {
 TEST(Regression, RobotCaseFailureAndPass) {
   Configuration config;
   config.Load("", {"stress.horizon_s=30", "stress.stuck_window_s=3"});
-  SystemSpec spec;
-  spec.kind = "robot";
-  spec.scenario = sim::LoadScenario("maze:3").source;
-  spec.planner = config.planner.kind;
-  spec.configuration = config.registry.ToJson();
+  const SystemSpec spec = RobotSpecOf(sim::LoadScenario("maze:3").source, config);
   Case c = FindCase(spec, {12, 0, 0.0}, 1);
   ASSERT_EQ(c.trace.event_kind, "stuck");
   c.expect = "failure";
