@@ -447,6 +447,16 @@ void Finish(Estimate& e, const Runner& runner) {
                                           " simulator steps finished, not the whole budget");
 }
 
+// No episode (or run) to estimate from (interrupted before the first batch, or no budget
+// left after a fit): p = 0 with the interval [0, 1], every kind too.
+Estimate NoEstimate(Estimate e, const std::vector<std::string>& kinds, const Runner& runner) {
+  e.p = e.ci_low = 0.0;
+  e.std_error = e.ci_high = 1.0;
+  for (const auto& k : kinds) e.by_kind[k] = {0.0, 0.0, 1.0, 0};
+  Finish(e, runner);
+  return e;
+}
+
 Estimate MonteCarlo(Workers& workers, Runner& runner, const EstimateConfig& c, const std::vector<ast::Disturbance>& nominal,
                     const std::vector<std::string>& kinds) {
   const std::uint64_t base = sim::SplitSeed(c.seed, "mc");
@@ -460,12 +470,7 @@ Estimate MonteCarlo(Workers& workers, Runner& runner, const EstimateConfig& c, c
   e.method = "mc";
   e.episodes = static_cast<std::int64_t>(eps.size());
   e.sim_steps = Steps(eps);
-  if (e.episodes == 0) {  // interrupted before the first batch was done
-    e.std_error = e.ci_high = 1.0;
-    for (const auto& k : kinds) e.by_kind[k] = {0.0, 0.0, 1.0, 0};
-    Finish(e, runner);
-    return e;
-  }
+  if (e.episodes == 0) return NoEstimate(e, kinds, runner);
   std::vector<std::int64_t> by_kind(kinds.size(), 0);
   for (const auto& ep : eps)
     if (ep.failed) {
@@ -488,7 +493,7 @@ Estimate MonteCarlo(Workers& workers, Runner& runner, const EstimateConfig& c, c
   return e;
 }
 
-// Weighted k-means of the elite episodes' per-step mean disturbances into at most k groups,
+// k-means of the elite episodes' per-step mean disturbances into at most k groups,
 // seeded by farthest points from the best episode (deterministic).
 std::vector<int> Cluster(const std::vector<const Episode*>& elite, int k) {
   const std::size_t n = elite.size();
@@ -559,7 +564,6 @@ Mixture Fit(const std::vector<const Episode*>& elite, const std::vector<int>& la
   const std::size_t dims = nominal.size();
   double max_log_w = -kInf;
   for (const Episode* e : elite) max_log_w = std::max(max_log_w, e->log_w);
-  double total = 0.0;
   for (int j = 0; j < groups; ++j) {
     double w_sum = 0.0, n_sum = 0.0;
     std::vector<double> s(dims, 0.0), s2(dims, 0.0);
@@ -581,14 +585,11 @@ Mixture Fit(const std::vector<const Episode*>& elite, const std::vector<int>& la
       q.mean.push_back(mean);
       q.stddev.push_back(std::max(min_stddev * nominal[i].stddev, std::sqrt(var)));
     }
-    m.weight.push_back(w_sum);
     m.component.emplace_back(std::move(q));
-    total += w_sum;
   }
   // Equal shares: a component whose elite are fewer (one side of a symmetric failure, say) is
   // not starved in the next generation and lost; the likelihood ratio corrects the shares.
-  (void)total;
-  for (double& w : m.weight) w = 1.0 / static_cast<double>(m.weight.size());
+  m.weight.assign(m.component.size(), 1.0 / static_cast<double>(std::max<std::size_t>(1, m.component.size())));
   return m;
 }
 
@@ -652,13 +653,10 @@ Estimate ImportanceSampling(Workers& workers, Runner& runner, const EstimateConf
   e.sim_steps = used + Steps(eps);
   e.episodes = static_cast<std::int64_t>(eps.size());
   const double n = static_cast<double>(e.episodes);
-  if (e.episodes == 0) {  // no budget left after the fit, or interrupted before the estimate's first batch
+  if (e.episodes == 0) {
     if (!runner.stopped()) e.warnings.push_back("no budget left after the fit");
-    e.std_error = e.ci_high = 1.0;
     e.weight_cv = kInf;
-    for (const auto& k : kinds) e.by_kind[k] = {0.0, 0.0, 1.0, 0};
-    Finish(e, runner);
-    return e;
+    return NoEstimate(e, kinds, runner);
   }
   std::vector<double> wf(eps.size(), 0.0);
   std::vector<std::vector<double>> wk(kinds.size(), std::vector<double>(eps.size(), 0.0));
@@ -858,12 +856,7 @@ Estimate Splitting(Workers& workers, Runner& runner, const EstimateConfig& c, co
     }
     runner.Report("runs", steps, static_cast<std::int64_t>(runs.size()), failed);
   }
-  if (runs.empty()) {
-    e.std_error = e.ci_high = 1.0;
-    for (const auto& k : kinds) e.by_kind[k] = {0.0, 0.0, 1.0, 0};
-    Finish(e, runner);
-    return e;
-  }
+  if (runs.empty()) return NoEstimate(e, kinds, runner);
   e.sim_steps = steps;
   e.episodes = static_cast<std::int64_t>(runs.size());
   const double n = static_cast<double>(runs.size());
