@@ -114,6 +114,7 @@ int Search(const SearchArgs& a) {
     if (place.size > 1 && !MpiAvailable())
       throw sim::InputError("mpirun", "", std::to_string(place.size) + " processes", "this build has no MPI");
     if (a.threads < 0 || a.threads > 4096) throw sim::InputError("--threads", "", std::to_string(a.threads), "must be in [0, 4096]");
+    if (a.pictures < -1) throw sim::InputError("--pictures", "", std::to_string(a.pictures), "must be >= 0 (or -1: all)");
     if (!std::isfinite(a.checkpoint_s) || a.checkpoint_s <= 0 || a.checkpoint_s > 1e6)
       throw sim::InputError("--checkpoint-every", "", std::to_string(a.checkpoint_s), "must be in (0, 1e6] seconds");
     if (!a.resume.empty()) {

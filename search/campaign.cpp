@@ -490,7 +490,10 @@ std::vector<std::string> WriteClusterCases(const CampaignSpec& spec, const Clust
     if (it == cases.end() || !it->second.Holds(c.best)) todo.push_back(&c);
   }
   if (todo.empty()) return {};
-  std::filesystem::create_directories(std::filesystem::path(dir) / CasesFolder(rank, ranks));
+  const std::filesystem::path folder = std::filesystem::path(dir) / CasesFolder(rank, ranks);
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (ec) throw sim::InputError(folder.string(), "", "", "cannot create the folder: " + ec.message());
   std::vector<std::string> problems(todo.size());
   std::vector<bool> written(todo.size(), false);
   tbb::enumerable_thread_specific<std::unique_ptr<System>> systems;
@@ -543,21 +546,13 @@ RunOutcome RunCampaign(const CampaignSpec& spec, const RunOptions& o, const Chec
   std::filesystem::create_directories(o.out, ec);
   if (ec) throw sim::InputError(o.out, "--out", o.out, "cannot create the directory: " + ec.message());
   if (resume) {
-    // The temporary files of writes that a kill -9 cut short (".NAME.tmp.PID"): this rank's
-    // checkpoint's and cases', and on rank 0 the merged cases' and the pictures'.
-    const std::string mine = "." + std::filesystem::path(CheckpointPath(o.out, o.rank, o.ranks)).filename().string() + ".tmp.";
-    auto clean = [&](const std::filesystem::path& folder, const std::string& prefix) {
-      std::error_code e;
-      for (const auto& entry : std::filesystem::directory_iterator(folder, e)) {
-        const std::string name = entry.path().filename().string();
-        if (name.rfind(prefix, 0) == 0 && name.find(".tmp.") != std::string::npos) std::filesystem::remove(entry.path(), e);
-      }
-    };
-    clean(o.out, mine);
-    if (o.ranks > 1) clean(std::filesystem::path(o.out) / CasesFolder(o.rank, o.ranks), ".");
+    // The temporary files of writes that a kill -9 cut short: this rank's checkpoint's and
+    // cases', and on rank 0 the merged cases' and the pictures'.
+    sim::RemoveStaleTemporaries(o.out, std::filesystem::path(CheckpointPath(o.out, o.rank, o.ranks)).filename().string());
+    if (o.ranks > 1) sim::RemoveStaleTemporaries((std::filesystem::path(o.out) / CasesFolder(o.rank, o.ranks)).string());
     if (o.rank == 0) {
-      clean(std::filesystem::path(o.out) / "cases", ".");
-      clean(std::filesystem::path(o.out) / "pictures", ".");
+      sim::RemoveStaleTemporaries((std::filesystem::path(o.out) / "cases").string());
+      sim::RemoveStaleTemporaries((std::filesystem::path(o.out) / "pictures").string());
     }
   }
 
@@ -597,7 +592,8 @@ RunOutcome RunCampaign(const CampaignSpec& spec, const RunOptions& o, const Chec
     return -1;
   };
 
-  std::exception_ptr error;
+  std::exception_ptr error;             // the runner's
+  std::exception_ptr checkpoint_error;  // the coordinator's
   tbb::task_arena arena(threads);
   std::thread runner([&] {
     try {
@@ -738,15 +734,24 @@ RunOutcome RunCampaign(const CampaignSpec& spec, const RunOptions& o, const Chec
       }
       if (Since(last_checkpoint) >= o.checkpoint_s && !finished) {
         lock.unlock();
-        checkpoint(false);
+        try {
+          checkpoint(false);
+        } catch (...) {
+          // A checkpoint that cannot be written (a full disk, a folder made read-only): the
+          // trees stop, and the error goes on once the runner has ended.
+          checkpoint_error = std::current_exception();
+          stop = true;
+        }
         last_checkpoint = Clock::now();
         lock.lock();
+        if (checkpoint_error) break;
       }
     }
   }
   runner.join();
   const double search_s = Since(t0);  // the trees' time, without the last cases' replays
   if (error) std::rethrow_exception(error);
+  if (checkpoint_error) std::rethrow_exception(checkpoint_error);
   if (o.interrupted && o.interrupted()) interrupted = true;
   // Stopped (Ctrl-C, or stop_after_trees) before every tree was done.
   const bool all_done = total >= 0 ? static_cast<std::int64_t>(ck.state.trees.size()) == my_trees

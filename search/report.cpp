@@ -135,7 +135,9 @@ ReportFiles WriteReport(const std::string& dir, const ReportInput& in, int threa
   // The pictures: each representative replayed (a robot with recording on) and drawn.
   std::vector<std::string> picture(ranked.size());
   if (pictures > 0) {
-    std::filesystem::create_directories(std::filesystem::path(dir) / "pictures");
+    std::error_code ec;
+    std::filesystem::create_directories(std::filesystem::path(dir) / "pictures", ec);
+    if (ec) throw sim::InputError((std::filesystem::path(dir) / "pictures").string(), "", "", "cannot create the folder: " + ec.message());
     auto draw = [&](std::size_t i) {
       const Cluster& c = *ranked[i];
       std::unique_ptr<System> system = MakeSystem(in.spec.system, "search");  // fresh: drawing records

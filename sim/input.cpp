@@ -153,6 +153,15 @@ std::string TempNameFor(const std::string& path) {
 }
 }  // namespace
 
+void RemoveStaleTemporaries(const std::string& folder, const std::string& prefix) {
+  const std::string start = "." + prefix;
+  std::error_code e;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, e)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(start, 0) == 0 && name.find(".tmp.") != std::string::npos) std::filesystem::remove(entry.path(), e);
+  }
+}
+
 void WriteFileAtomicVia(const std::string& path, const std::function<void(const std::string&)>& write) {
   const std::string tmp = TempNameFor(path);
   try {

@@ -74,5 +74,9 @@ nlohmann::json ParseJsonText(const std::string& text, const std::string& origin)
 void WriteFileAtomic(const std::string& path, const std::function<void(std::ostream&)>& write);
 // For writers that need a file name of their own (cairo): calls `write(tmp_path)` then renames.
 void WriteFileAtomicVia(const std::string& path, const std::function<void(const std::string&)>& write);
+// Removes the temporary files that WriteFileAtomic(Via) leaves when killed mid-write
+// (".NAME.tmp.PID" in `folder`), of every NAME starting with `prefix`; nothing if the folder
+// is not there.
+void RemoveStaleTemporaries(const std::string& folder, const std::string& prefix = "");
 
 }  // namespace mldm::sim

@@ -3,6 +3,7 @@ add_executable(mldm_tests
   sim/coverage_test.cpp
   sim/episode_test.cpp
   sim/generators_test.cpp
+  sim/input_test.cpp
   sim/geometry_test.cpp
   sim/rng_test.cpp
   sim/chart_test.cpp
