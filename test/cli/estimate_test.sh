@@ -32,7 +32,7 @@ for m in mc is ams; do
   "$bin" estimate --system walk1d --method $m --budget 40000 --exact --threads 1 --json > "$tmp/$m-1.json" 2>/dev/null
   "$bin" estimate --system walk1d --method $m --budget 40000 --exact --threads 2 --json > "$tmp/$m-2.json" 2>/dev/null
   check "$m: keys" "python3 -c \"import json,sys; d=json.load(open('$tmp/$m-1.json')); sys.exit(0 if all(k in d for k in ['p','ci_low','ci_high','rel_error','sim_steps','by_kind']) else 1)\""
-  check "$m: within 4 standard errors of the exact value" "python3 -c \"import json,sys; d=json.load(open('$tmp/$m-1.json')); sys.exit(0 if abs(d['p'] - d['exact']) <= 4 * d['std_error'] and d['ci_low'] <= d['p'] <= d['ci_high'] and d['sim_steps'] >= 40000 else 1)\""
+  check "$m: within 4 standard errors of the exact value" "python3 -c \"import json,sys; d=json.load(open('$tmp/$m-1.json')); sys.exit(0 if abs(d['p'] - d['exact']) <= 4 * d['std_error'] and d['rel_error'] < 0.15 and d['ci_low'] <= d['p'] <= d['ci_high'] and d['sim_steps'] >= 40000 else 1)\""
   check "$m: threads do not matter" "python3 -c \"import json,sys; a=json.load(open('$tmp/$m-1.json')); b=json.load(open('$tmp/$m-2.json')); sys.exit(0 if (a['p'],a['sim_steps'],a['ci_high'])==(b['p'],b['sim_steps'],b['ci_high']) else 1)\""
 done
 "$bin" compare threshold=8 threshold=10 --system walk1d --method mc --budget 20000 --out "$tmp/c.png" --table "$tmp/c.md" > "$tmp/c.txt" 2>&1
@@ -46,17 +46,10 @@ sys.exit(0 if float(rows[0][2]) > float(rows[1][2]) else 1)\""
 check "repeat: study keys" "python3 -c \"import json,sys; d=json.load(open('$tmp/r.json')); sys.exit(0 if d['repeat']==3 and 'relative_rmse' in d and 'coverage' in d else 1)\""
 
 # Ctrl-C: exit 130, and the estimate over the episodes finished, said to be interrupted.
-# A background job of a script starts with SIGINT ignored until the command installs its
-# handler, so the signal is sent until the command stops (at most 60 s).
 "$bin" estimate --system walk1d --set threshold=20 --method mc --budget 100000000000 --threads 2 --json >"$tmp/int.json" 2>"$tmp/int.err" &
 pid=$!
 sleep 1
-for _ in $(seq 120); do
-  kill -INT "$pid" 2>/dev/null || break
-  sleep 0.5
-done
-kill -9 "$pid" 2>/dev/null && echo "FAIL: estimate did not stop on SIGINT"
-wait "$pid"
+interrupt "$pid"
 check "Ctrl-C: exit 130" "[ $? -eq 130 ]"
 check "Ctrl-C: an interrupted estimate over what was done" "python3 -c \"import json,sys; d=json.load(open('$tmp/int.json')); sys.exit(0 if d['interrupted'] and 0 < d['sim_steps'] < d['budget'] and d['episodes'] > 0 and d['ci_high'] > 0 else 1)\""
 check "Ctrl-C: a warning says so" "grep -q 'warning: interrupted' '$tmp/int.err'"

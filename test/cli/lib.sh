@@ -28,6 +28,29 @@ expect_error() {
   ok
 }
 
+# wait_until SECONDS "shell condition": polls every 0.1 s; false if the time ran out.
+wait_until() {
+  local i
+  for i in $(seq $(($1 * 10))); do
+    if eval "$2"; then return 0; fi
+    sleep 0.1
+  done
+  return 1
+}
+
+# interrupt PID: SIGINT until the process ends (a script's background job ignores SIGINT
+# until the command installs its handler), at most 60 s, then kill -9 and a failure; returns
+# the process's exit status.
+interrupt() {
+  local i
+  for i in $(seq 300); do
+    kill -INT "$1" 2>/dev/null || break
+    sleep 0.2
+  done
+  if kill -9 "$1" 2>/dev/null; then bad "process $1 did not stop on SIGINT"; fi
+  wait "$1"
+}
+
 # The summary line, and the script's status.
 finish() {
   echo "$passed passed, $fail failed"

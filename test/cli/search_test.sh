@@ -51,13 +51,16 @@ if [ "$mode" = "mpi" ]; then
   # Ctrl-C to mpirun, then resume under mpirun: as one process straight through.
   long=(--iterations 2000000 --tree-iterations 20000 --seed 7)
   "$bin" search "${walk[@]}" "${long[@]}" --threads 2 --out "$tmp/straight" >/dev/null 2>&1 || bad "straight long search"
-  "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" search "${walk[@]}" "${long[@]}" --threads 1 --out "$tmp/mint" \
-    >/dev/null 2>"$tmp/mint.err" &
+  # One SIGINT (a second makes mpirun abort the job), once both ranks have checkpointed.
+  "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" search "${walk[@]}" "${long[@]}" --threads 1 --checkpoint-every 0.2 \
+    --out "$tmp/mint" >/dev/null 2>"$tmp/mint.err" &
   pid=$!
-  sleep 1.5
+  wait_until 30 "[ -s '$tmp/mint/checkpoint-rank-0-of-2.json' ] && [ -s '$tmp/mint/checkpoint-rank-1-of-2.json' ]" ||
+    bad "no rank checkpoints within 30 s"
   kill -INT "$pid" 2>/dev/null
   wait "$pid"
   [ -s "$tmp/mint/report.md" ] && ok || { bad "no report after Ctrl-C to mpirun"; cat "$tmp/mint.err"; }
+  grep -q '"complete":false' "$tmp/mint/checkpoint.json" && ok || bad "Ctrl-C to mpirun: the merged checkpoint is complete"
   "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" search --resume "$tmp/mint" --threads 1 >/dev/null 2>"$tmp/mres.err" &&
     ok || { bad "resume under mpirun"; cat "$tmp/mres.err"; }
   same_results "$tmp/straight" "$tmp/mint" "Ctrl-C to mpirun, then resume under mpirun"
@@ -66,12 +69,8 @@ if [ "$mode" = "mpi" ]; then
   "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" search "${walk[@]}" "${long[@]}" --threads 1 --checkpoint-every 0.2 \
     --out "$tmp/mk9" >/dev/null 2>&1 &
   pid=$!
-  # Until both ranks have checkpointed and one of them lists a case (at most 20 s).
-  for _ in $(seq 200); do
-    [ -s "$tmp/mk9/checkpoint-rank-0-of-2.json" ] && [ -s "$tmp/mk9/checkpoint-rank-1-of-2.json" ] &&
-      grep -q '"file":' "$tmp/mk9"/checkpoint-rank-*-of-2.json 2>/dev/null && break
-    sleep 0.1
-  done
+  wait_until 30 "[ -s '$tmp/mk9/checkpoint-rank-0-of-2.json' ] && [ -s '$tmp/mk9/checkpoint-rank-1-of-2.json' ] &&
+    grep -q '\"file\":' '$tmp/mk9'/checkpoint-rank-*-of-2.json 2>/dev/null" || bad "no rank checkpoint listing a case within 30 s"
   kill -9 $(pgrep -P "$pid") "$pid" 2>/dev/null
   wait "$pid" 2>/dev/null
   if [ -s "$tmp/mk9/checkpoint-rank-0-of-2.json" ] && [ -s "$tmp/mk9/checkpoint-rank-1-of-2.json" ] && [ ! -e "$tmp/mk9/report.md" ]; then
@@ -90,7 +89,7 @@ EOF
       ok || { bad "resume under mpirun after kill -9"; cat "$tmp/mk9.err"; }
     same_results "$tmp/straight" "$tmp/mk9" "kill -9 of mpirun, then resume under mpirun"
   else
-    echo "note: the MPI campaign ended or wrote no checkpoints before kill -9 (a slow or fast machine); not checked"
+    bad "kill -9 of mpirun did not stop a running campaign with rank checkpoints"
   fi
   finish
 fi
@@ -120,31 +119,30 @@ done
 same_results "$tmp/a" "$tmp/b" "1 thread against 2"
 grep -q "report: $tmp/b/report.md" "$tmp/b.out" && grep -q "^most likely: crossing" "$tmp/b.out" && ok || { bad "human summary"; cat "$tmp/b.out"; }
 
-# Ctrl-C, then --resume: the same as straight through.
-long=(--iterations 200000 --tree-iterations 10000 --seed 7 --checkpoint-every 0.2)
+# Ctrl-C, then --resume: the same as straight through. The campaign runs for seconds; it is
+# interrupted once its first checkpoint is there.
+long=(--iterations 2000000 --tree-iterations 10000 --seed 7 --checkpoint-every 0.2)
 "$bin" search "${walk[@]}" "${long[@]}" --threads 2 --out "$tmp/straight" >/dev/null 2>&1 || bad "straight long search"
 "$bin" search "${walk[@]}" "${long[@]}" --threads 2 --out "$tmp/int" >/dev/null 2>"$tmp/int.err" &
 pid=$!
-sleep 0.4
-kill -INT "$pid"
-wait "$pid"
+wait_until 30 "[ -s '$tmp/int/checkpoint.json' ]" || bad "no checkpoint within 30 s"
+interrupt "$pid"
 rc=$?
-if [ "$rc" -eq 130 ] || [ "$rc" -eq 0 ]; then ok; else bad "interrupted search: exit $rc"; cat "$tmp/int.err"; fi
-if [ "$rc" -eq 130 ]; then
-  grep -q '"complete":false' "$tmp/int/checkpoint.json" && ok || bad "interrupted checkpoint not incomplete"
-  grep -q 'Not complete' "$tmp/int/report.md" && ok || bad "interrupted report does not say so"
-fi
+if [ "$rc" -eq 130 ]; then ok; else bad "interrupted search: exit $rc"; cat "$tmp/int.err"; fi
+grep -q '"complete":false' "$tmp/int/checkpoint.json" && ok || bad "interrupted checkpoint not incomplete"
+grep -q 'Not complete' "$tmp/int/report.md" && ok || bad "interrupted report does not say so"
 ls -A "$tmp/int" "$tmp/int/cases" | grep -q '\.tmp' && bad "a temporary file was left" || ok
 "$bin" search --resume "$tmp/int" --threads 1 >/dev/null 2>&1 && ok || bad "resume after Ctrl-C"
 same_results "$tmp/straight" "$tmp/int" "Ctrl-C then resume"
 
-# kill -9: the last checkpoint's cases are all there and replay; resume ends the same.
+# kill -9, once a checkpoint lists a case: the last checkpoint's cases are all there and
+# replay; resume ends the same.
 "$bin" search "${walk[@]}" "${long[@]}" --threads 2 --out "$tmp/k9" >/dev/null 2>&1 &
 pid=$!
-sleep 0.5
+wait_until 30 "grep -q '\"file\":' '$tmp/k9/checkpoint.json' 2>/dev/null" || bad "no checkpoint listing a case within 30 s"
 kill -9 "$pid"
 wait "$pid" 2>/dev/null
-if [ -s "$tmp/k9/checkpoint.json" ]; then
+if [ -s "$tmp/k9/checkpoint.json" ] && grep -q '"complete":false' "$tmp/k9/checkpoint.json" && [ ! -e "$tmp/k9/report.md" ]; then
   ok
   python3 - "$tmp/k9" <<'EOF' >"$tmp/k9.cases" || bad "checkpoint after kill -9 is not valid JSON"
 import json, sys
@@ -158,7 +156,7 @@ EOF
   ls -A "$tmp/k9" "$tmp/k9/cases" | grep -q '\.tmp\.' && bad "resume left a killed write's temporary file" || ok
   same_results "$tmp/straight" "$tmp/k9" "kill -9 then resume"
 else
-  echo "note: no checkpoint within 0.5 s (a slow machine); kill -9 case not checked"
+  bad "kill -9 did not stop a running campaign with a checkpoint"
 fi
 
 # An hours budget: full trees until the time is up.
@@ -176,7 +174,10 @@ expect_error "resume with a scenario" "--scenario" -- search --resume "$tmp/a" -
 expect_error "resume elsewhere" "--out" -- search --resume "$tmp/a" --out "$tmp/elsewhere"
 expect_error "resume of no campaign" "checkpoint" -- search --resume "$tmp"
 expect_error "unknown key" "nonsense" -- search "${walk[@]}" --set nonsense=1 --iterations 10 --out "$tmp/x"
-cp "$tmp/a/checkpoint.json" "$tmp/bad-ck.json"
+expect_error "bad --pictures" "--pictures" -- search "${walk[@]}" --iterations 10 --pictures -7 --out "$tmp/x"
+# An --out that cannot hold the case folder: one line and status 2, not a crash.
+mkdir -p "$tmp/ro" && touch "$tmp/ro/cases"
+expect_error "case folder not creatable" "cannot create the folder" -- search "${walk[@]}" --iterations 2000 --tree-iterations 1000 --out "$tmp/ro"
 mkdir -p "$tmp/badck" && sed 's/"tree_iterations":1000/"tree_iterations":-4/' "$tmp/a/checkpoint.json" >"$tmp/badck/checkpoint.json"
 expect_error "bad checkpoint" "tree_iterations" -- search --resume "$tmp/badck"
 

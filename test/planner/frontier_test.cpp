@@ -68,7 +68,7 @@ TEST(Frontier, LongFrontiersSplitAndTinyOnesAreDropped) {
   for (const auto& f : local) EXPECT_LE(f.goal.x, 12.0);
 }
 
-std::size_t compared = 0;
+std::size_t compared = 0;  // frontiers compared by the test running (it resets this)
 void ExpectSameFrontiers(const std::vector<Frontier>& a, const std::vector<Frontier>& b) {
   ASSERT_EQ(a.size(), b.size());
   compared += a.size();
@@ -84,6 +84,7 @@ TEST(Frontier, TheCacheGivesExactlyWhatAFullExtractionGives) {
   // A robot wandering the maze builds its map scan by scan; every few scans the cache's
   // frontiers (both sources) must be those of a full extraction, bit for bit, also for a copy
   // of the cache and for a map that diverged from the one the cache last saw.
+  compared = 0;
   const sim::World world(sim::LoadScenario("maze"), sim::SimParams{});
   const auto& sc = world.scenario();
   RobotMap map(sc.bounds_min - sim::Vec2{2, 2}, sc.bounds_max + sim::Vec2{2, 2}, MapParams{});

@@ -123,6 +123,7 @@ TEST(Estimate, MonteCarloOnTheWalkCoversTheExactValue) {
   EXPECT_LE(e.ci_low, 0.10874);
   EXPECT_GE(e.ci_high, 0.10874);
   EXPECT_NEAR(e.p, 0.10874, 4 * e.std_error);
+  EXPECT_LT(e.rel_error, 0.06);  // 5000 episodes: sqrt((1 - p) / (p n)) = 0.04; an inflated error would not pass
 }
 
 TEST(Estimate, SplittingOnTheWalkIsWithinItsOwnVariance) {

@@ -37,7 +37,10 @@ Case FindCase(const SystemSpec& spec, const ast::Budget& budget, std::uint64_t s
   config.top_k = 3;
   std::unique_ptr<System> system = MakeSystem(spec, "test");
   const ast::SolverResult result = ast::MakeSolver("mcts", config)->Solve(*system);
-  EXPECT_FALSE(result.failures.empty());
+  if (result.failures.empty()) {
+    ADD_FAILURE() << "the search found no failure";
+    return Case{};
+  }
   Case c = CaseFromTrace(*system, spec, result.failures.front());
   c.solver_seed = seed;
   return c;
