@@ -440,6 +440,13 @@ Checkpoint CheckpointFromJson(const nlohmann::json& doc, const std::string& file
   }
   c.state.clusters = ClustersFromJson(root.At("clusters").json(), file);
   if (c.state.clusters.cell() != c.spec.cell) root.At("clusters").At("cell").Fail("differs from campaign.cell");
+  // A representative's proposals are replayed on the system: one value per disturbance.
+  const std::size_t dims = MakeSystem(c.spec.system, file)->Disturbances().size();
+  for (const auto& [key, cluster] : c.state.clusters.map())
+    for (const auto& q : cluster.best.trace.proposals)
+      if (q.mean.size() != dims)
+        root.At("clusters").Fail("a representative's proposal has " + std::to_string(q.mean.size()) +
+                                 " values a step, the system " + std::to_string(dims) + " disturbances");
   std::int64_t failures = 0;
   for (const auto& [i, t] : c.state.trees) failures += t.Failures();
   if (failures != c.state.clusters.failures())

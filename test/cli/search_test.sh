@@ -180,6 +180,19 @@ mkdir -p "$tmp/ro" && touch "$tmp/ro/cases"
 expect_error "case folder not creatable" "cannot create the folder" -- search "${walk[@]}" --iterations 2000 --tree-iterations 1000 --out "$tmp/ro"
 mkdir -p "$tmp/badck" && sed 's/"tree_iterations":1000/"tree_iterations":-4/' "$tmp/a/checkpoint.json" >"$tmp/badck/checkpoint.json"
 expect_error "bad checkpoint" "tree_iterations" -- search --resume "$tmp/badck"
+# A representative's proposals of the wrong size (a cross-entropy campaign's checkpoint, edited).
+"$bin" search "${walk[@]}" --solver cem --iterations 2000 --tree-iterations 1000 --threads 2 --out "$tmp/cem" >/dev/null 2>&1 || bad "cem campaign"
+mkdir -p "$tmp/badq" && python3 - "$tmp/cem/checkpoint.json" "$tmp/badq/checkpoint.json" <<'EOF'
+import json, sys
+d = json.load(open(sys.argv[1]))
+for c in d["clusters"]["clusters"]:
+    for q in c["best"]["trace"].get("proposals", []):
+        q["mean"].append(0.0)
+        q["stddev"].append(1.0)
+json.dump(d, open(sys.argv[2], "w"))
+EOF
+grep -q '"proposals"' "$tmp/badq/checkpoint.json" && ok || bad "the cem campaign kept no proposals"
+expect_error "proposals of the wrong size" "proposal has 2 values" -- search --resume "$tmp/badq"
 
 # The robot: a short campaign in a generated maze draws its representatives' episodes.
 "$bin" search --scenario maze:3 --planner mldm --iterations 12 --tree-iterations 3 --seed 3 --threads 2 \
