@@ -108,12 +108,15 @@ float CostGrid::ClearanceAt(sim::Vec2 p) const {
   return grid_.Contains(x, y) ? clearance_m_[grid_.Index(x, y)] : 0.0f;
 }
 
-void CostGrid::Block(sim::Vec2 p, double radius_m) {
+void CostGrid::Block(const std::vector<std::pair<sim::Vec2, double>>& places, double radius_m) {
+  if (places.empty()) return;
   const int r = static_cast<int>(std::ceil(radius_m / grid_.resolution_m));
-  const int cx = grid_.CellX(p.x), cy = grid_.CellY(p.y);
-  for (int y = cy - r; y <= cy + r; ++y)
-    for (int x = cx - r; x <= cx + r; ++x)
-      if (grid_.Contains(x, y) && sim::Norm(grid_.Center(x, y) - p) <= radius_m) cost_[grid_.Index(x, y)] = kInf;
+  for (const auto& [p, until] : places) {
+    const int cx = grid_.CellX(p.x), cy = grid_.CellY(p.y);
+    for (int y = cy - r; y <= cy + r; ++y)
+      for (int x = cx - r; x <= cx + r; ++x)
+        if (grid_.Contains(x, y) && sim::Norm(grid_.Center(x, y) - p) <= radius_m) cost_[grid_.Index(x, y)] = kInf;
+  }
   MakeSearchTables();
 }
 

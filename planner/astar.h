@@ -42,8 +42,10 @@ class CostGrid {
   float RiskAt(sim::Vec2 p) const;
   float ClearanceAt(sim::Vec2 p) const;  // metres to the nearest occupied cell centre
   float Clearance(int ix, int iy) const { return clearance_m_[grid_.Index(ix, iy)]; }  // of a cell in the window
-  // Blocks every cell whose centre lies within radius_m of p (a place found impassable).
-  void Block(sim::Vec2 p, double radius_m);
+  // Blocks every cell whose centre lies within radius_m of one of the places (found
+  // impassable, until a time: the second of each pair is not used here); the search tables are
+  // rebuilt once.
+  void Block(const std::vector<std::pair<sim::Vec2, double>>& places, double radius_m);
 
   // For the searches (Dijkstra, A*): the costs with a blocked border one cell wide, at padded
   // index (x + 1) + (y + 1) * (nx + 2), so that neighbours need no bounds check; and per padded

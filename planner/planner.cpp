@@ -279,7 +279,7 @@ PolicyEval Planner::FallbackGlobal(const sim::EpisodeState& state, const CostGri
   optimistic.unknown_passable = true;
   CostGrid costs(map_, state.terrain_belief, terrain_sensor_, optimistic, mg.origin,
                  mg.origin + sim::Vec2{mg.nx * mg.resolution_m, mg.ny * mg.resolution_m});
-  for (const auto& [p, until] : nogo_) costs.Block(p, config_.exec.nogo_radius_m);
+  costs.Block(nogo_, config_.exec.nogo_radius_m);
   const GridDistances distances = Dijkstra(costs, r);
   const sim::GridSpec& g = costs.grid();
   double best = 0.0;
@@ -338,7 +338,7 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
   std::erase_if(nogo_, [&](const auto& b) { return b.second <= now; });
   auto grid = std::make_shared<CostGrid>(map_, state.terrain_belief, sensor, config_.cost, r - sim::Vec2{half, half},
                                          r + sim::Vec2{half, half});
-  for (const auto& [p, until] : nogo_) grid->Block(p, config_.exec.nogo_radius_m);
+  grid->Block(nogo_, config_.exec.nogo_radius_m);
   costs_ = std::move(grid);
   const CostGrid& costs = *costs_;
   FrontierParams frontier_params = config_.frontier;
