@@ -70,18 +70,6 @@ std::string FormatLl(double ll) {
   return text;
 }
 
-std::string KindCounts(const std::map<std::string, std::int64_t>& by_kind) {
-  std::string out;
-  for (const auto& [kind, n] : by_kind) out += (out.empty() ? "" : ", ") + kind + " " + std::to_string(n);
-  return out;
-}
-
-std::int64_t TotalCount(const std::map<std::string, std::int64_t>& by_kind) {
-  std::int64_t n = 0;
-  for (const auto& [kind, count] : by_kind) n += count;
-  return n;
-}
-
 StatusLine::StatusLine(double plain_s)
     : tty_(isatty(fileno(stderr)) != 0), interval_s_(tty_ ? 0.2 : plain_s), last_(std::chrono::steady_clock::now()) {}
 

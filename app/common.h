@@ -11,6 +11,7 @@
 
 #include "ast/solver.h"
 #include "search/case.h"
+#include "search/cluster.h"
 
 namespace mldm {
 
@@ -52,8 +53,8 @@ struct Setup {
 Setup MakeSetup(const SystemArgs& args);
 
 std::string FormatLl(double ll);  // "%.2f"
-std::string KindCounts(const std::map<std::string, std::int64_t>& by_kind);  // "stuck 3, collision 1"
-std::int64_t TotalCount(const std::map<std::string, std::int64_t>& by_kind);
+using search::KindCounts;  // "stuck 3, collision 1" (search/cluster.h)
+using search::TotalCount;
 
 // A progress line on stderr: on a terminal one line rewritten in place (Due every 0.2 s),
 // otherwise plain lines (Due every `plain_s`).

@@ -188,11 +188,7 @@ nlohmann::json SolverParametersJson(const ast::SolverConfig& config) {
   return registry.ToJson();
 }
 
-std::int64_t TreeSummary::Failures() const {
-  std::int64_t n = 0;
-  for (const auto& [kind, count] : failures_by_kind) n += count;
-  return n;
-}
+std::int64_t TreeSummary::Failures() const { return TotalCount(failures_by_kind); }
 
 void LiveTree::Clear() {
   iterations.store(0, std::memory_order_relaxed);

@@ -198,4 +198,16 @@ Clusters ClustersFromJson(const nlohmann::json& doc, const std::string& file) {
   return out;
 }
 
+std::string KindCounts(const std::map<std::string, std::int64_t>& by_kind) {
+  std::string out;
+  for (const auto& [kind, n] : by_kind) out += (out.empty() ? "" : ", ") + kind + " " + std::to_string(n);
+  return out;
+}
+
+std::int64_t TotalCount(const std::map<std::string, std::int64_t>& by_kind) {
+  std::int64_t n = 0;
+  for (const auto& [kind, count] : by_kind) n += count;
+  return n;
+}
+
 }  // namespace mldm::search

@@ -90,4 +90,8 @@ Clusters ClustersFromJson(const nlohmann::json& doc, const std::string& file);
 nlohmann::json TraceToJson(const ast::Trace& trace);
 ast::Trace TraceFromJson(const nlohmann::json& doc, const std::string& file, const std::string& field);
 
+// Failures counted by kind: "collision 1, stuck 3" (empty when there are none), and the total.
+std::string KindCounts(const std::map<std::string, std::int64_t>& by_kind);
+std::int64_t TotalCount(const std::map<std::string, std::int64_t>& by_kind);
+
 }  // namespace mldm::search

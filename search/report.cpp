@@ -29,12 +29,6 @@ std::string Num(double v) {  // the shortest text of a cell bound
   return os.str();
 }
 
-std::string KindCountsText(const std::map<std::string, std::int64_t>& by_kind) {
-  std::string out;
-  for (const auto& [kind, n] : by_kind) out += (out.empty() ? "" : ", ") + kind + " " + std::to_string(n);
-  return out.empty() ? "none" : out;
-}
-
 std::string StateText(const std::string& system, const std::string& state) {
   if (state.empty()) return "-";
   if (system == "robot") return state + (state == "none" ? " (no policy)" : " policy");
@@ -180,7 +174,7 @@ ReportFiles WriteReport(const std::string& dir, const ReportInput& in, int threa
   md << "| | |\n|---|---|\n";
   md << "| iterations | " << in.iterations << " |\n";
   md << "| simulator steps | " << in.sim_steps << " |\n";
-  md << "| failures | " << d["failures"].get<std::int64_t>() << " (" << KindCountsText(in.failures_by_kind) << ") |\n";
+  md << "| failures | " << d["failures"].get<std::int64_t>() << " (" << (in.failures_by_kind.empty() ? "none" : KindCounts(in.failures_by_kind)) << ") |\n";
   md << "| clusters | " << ranked.size() << " |\n";
   if (in.partial_trees > 0) md << "| trees stopped early | " << in.partial_trees << " (their failures are included) |\n";
   md << "| wall-clock time | " << Fixed(in.elapsed_s, 1) << " s (" << in.ranks << " process" << (in.ranks == 1 ? "" : "es")
