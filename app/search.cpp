@@ -198,6 +198,8 @@ int Search(const SearchArgs& a) {
       merged.complete = merged.complete && ck.complete;
       merged.elapsed_s = std::max(merged.elapsed_s, ck.elapsed_s);
       for (const auto& t : doc.at("partial")) partial.push_back(search::TreeResultFromJson(t, origin));
+      if (r > 0)  // rank 0's own are in not_written already
+        for (const auto& p : doc.at("not_written")) not_written.push_back(origin + ": " + p.get<std::string>());
       interrupted = interrupted || doc.at("interrupted").get<bool>();
       session_s = std::max(session_s, doc.at("session_s").get<double>());
       session_iterations += doc.at("session_iterations").get<std::int64_t>();

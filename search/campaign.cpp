@@ -572,6 +572,10 @@ RunOutcome RunCampaign(const CampaignSpec& spec, const RunOptions& o, const Chec
     my_iterations = my_trees * spec.tree_iterations;
     if (total > 0 && (total - 1) % o.ranks == o.rank) my_iterations -= spec.tree_iterations - TreeIterations(spec, total - 1);
   }
+  // Whether this rank's budget is spent: all its trees done, or (an hours budget) the time up.
+  auto all_done = [&](const CampaignState& state, double elapsed_s) {
+    return total >= 0 ? static_cast<std::int64_t>(state.trees.size()) == my_trees : elapsed_s >= budget_s;
+  };
 
   std::mutex mu;  // guards ck.state, cursor, running, partial, session_done
   std::condition_variable done_cv;
@@ -703,9 +707,7 @@ RunOutcome RunCampaign(const CampaignSpec& spec, const RunOptions& o, const Chec
     }
     copy.elapsed_s = before_s + Since(t0);
     if (last) {
-      const bool all_done = total >= 0 ? static_cast<std::int64_t>(copy.state.trees.size()) == my_trees
-                                       : copy.elapsed_s >= budget_s;
-      copy.complete = !interrupted && all_done;
+      copy.complete = !interrupted && all_done(copy.state, copy.elapsed_s);
     }
     if (o.write_cases) {
       Clusters all = copy.state.clusters;
@@ -757,9 +759,7 @@ RunOutcome RunCampaign(const CampaignSpec& spec, const RunOptions& o, const Chec
   if (checkpoint_error) std::rethrow_exception(checkpoint_error);
   if (o.interrupted && o.interrupted()) interrupted = true;
   // Stopped (Ctrl-C, or stop_after_trees) before every tree was done.
-  const bool all_done = total >= 0 ? static_cast<std::int64_t>(ck.state.trees.size()) == my_trees
-                                   : before_s + Since(t0) >= budget_s;
-  if (stop.load() && !all_done) interrupted = true;
+  if (stop.load() && !all_done(ck.state, before_s + Since(t0))) interrupted = true;
 
   RunOutcome out;
   out.interrupted = interrupted;
