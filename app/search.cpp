@@ -63,12 +63,6 @@ void RejectWithResume(const SearchArgs& a) {
 }
 
 search::CampaignSpec SpecFromArgs(const SearchArgs& a) {
-  if (a.iterations < 0) throw sim::InputError("--iterations", "", std::to_string(a.iterations), "must be in [1, 1e12]");
-  if (!std::isfinite(a.hours) || a.hours < 0)
-    throw sim::InputError("--hours", "", std::to_string(a.hours), "must be in (0, 10000]");
-  if (a.tree_iterations < 0)
-    throw sim::InputError("--tree-iterations", "", std::to_string(a.tree_iterations), "must be in [1, 1e9]");
-  if (!std::isfinite(a.cell) || a.cell < 0) throw sim::InputError("--cell", "", std::to_string(a.cell), "must be in (0, 1e6]");
   const Setup setup = MakeSetup(a);
   search::CampaignSpec spec;
   spec.system = setup.spec;
@@ -78,10 +72,12 @@ search::CampaignSpec SpecFromArgs(const SearchArgs& a) {
   spec.seed = a.seed;
   spec.reset_seed = a.reset_seed;
   const bool robot = spec.system.kind == "robot";
-  spec.tree_iterations = a.tree_iterations > 0 ? a.tree_iterations : (robot ? 100 : 1000);
+  // 0: not given. Every value given, a bad one too, goes to the spec, whose Validate is the
+  // one place the budget's ranges are checked (for a checkpoint's spec as well).
+  spec.tree_iterations = a.tree_iterations != 0 ? a.tree_iterations : (robot ? 100 : 1000);
   spec.iterations = a.iterations;
   spec.hours = a.hours;
-  spec.cell = a.cell > 0 ? a.cell : (robot ? 5.0 : 1.0);
+  spec.cell = a.cell != 0.0 ? a.cell : (robot ? 5.0 : 1.0);
   spec.Validate();
   return spec;
 }

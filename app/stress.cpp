@@ -75,12 +75,6 @@ class ProgressReport {
   StatusLine line_;
 };
 
-std::string FileSafe(std::string s) {
-  for (char& c : s)
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
-  return s;
-}
-
 void CheckBudgetArgs(const StressArgs& a) {
   if (a.iterations < 0 || a.iterations > 1000000000)
     throw sim::InputError("--iterations", "", std::to_string(a.iterations), "must be in [1, 1e9]");
@@ -147,7 +141,7 @@ int Stress(const StressArgs& a) {
     c.solver_parameters = parameters;
     char name[64];
     std::snprintf(name, sizeof name, "case-%03zu-", i + 1);
-    const std::string path = (std::filesystem::path(a.out) / (name + FileSafe(trace.event_kind) + ".json")).string();
+    const std::string path = (std::filesystem::path(a.out) / (name + sim::FileSafe(trace.event_kind) + ".json")).string();
     search::WriteCase(path, c);
     paths.push_back(path);
     top.push_back({{"case", path}, {"rank", c.rank}, {"event", trace.event_kind}, {"step", trace.EventStep()},

@@ -77,7 +77,7 @@ std::unique_ptr<Solver> MakeSolver(const std::string& name, const SolverConfig& 
 
 nlohmann::json ToJson(const SolverResult& result) {
   nlohmann::json failures = nlohmann::json::array();
-  for (const auto& t : result.failures) failures.push_back(ToJson(t));
+  for (const auto& t : result.failures) failures.push_back(TraceToJson(t));
   const Stats& s = result.stats;
   nlohmann::json best = nlohmann::json::array();
   for (const auto& p : s.best_over_time) best.push_back({p.sim_steps, p.log_likelihood});

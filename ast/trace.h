@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ast/simulation.h"
+#include "sim/input.h"
 
 namespace mldm::ast {
 
@@ -54,8 +55,32 @@ class TopTraces {
 // returns what the simulation did: equal to `trace` when both are deterministic and exact.
 Trace Replay(Simulation& sim, const Trace& trace);
 
-// {"reset_seed", "actions", "log_likelihoods", "log_likelihood", "event", "event_kind",
-//  "event_step", "distance"} and, when present, "proposals": [{"mean", "stddev"}, ...].
-nlohmann::json ToJson(const Trace& trace);
+// ---------------------------------------------------------------------------------------------
+// The trace codec: every JSON form of a trace (campaign checkpoints and rank results, a solver
+// result's failures, the fields of a case file) is written and read by these functions.
+
+// Seeds as JSON keeps them: decimal strings (JSON numbers lose precision above 2^53). Read back
+// from decimal or 0x-prefixed hex strings; anything else is a sim::InputError naming `file`,
+// `field` and the text.
+std::string SeedText(std::uint64_t seed);
+std::uint64_t ParseSeedText(const std::string& text, const std::string& file, const std::string& field);
+
+// ["1234", ...]; and back: a non-empty list of seed strings.
+nlohmann::json SeedsToJson(const std::vector<std::uint64_t>& seeds);
+std::vector<std::uint64_t> SeedsFromJson(const sim::JsonNode& list);
+// [{"mean": [...], "stddev": [...]}, ...]; and back: one per step, every one of one non-empty
+// size, stddevs positive.
+nlohmann::json ProposalsToJson(const std::vector<Proposal>& proposals);
+std::vector<Proposal> ProposalsFromJson(const sim::JsonNode& list, std::size_t steps);
+// One log-likelihood per step, and their total, which must be their sum in step order
+// (TotalLogLikelihood) bit for bit.
+std::vector<double> LogLikelihoodsFromJson(const sim::JsonNode& list, const sim::JsonNode& total, std::size_t steps);
+
+// {"reset_seed", "actions", "log_likelihoods", "log_likelihood", "event" (the failure's kind,
+// "" for none), "distance"} and, when the trace has them, "proposals".
+nlohmann::json TraceToJson(const Trace& trace);
+// What TraceToJson wrote: every field checked, a sim::InputError naming the node's file and
+// the field otherwise.
+Trace TraceFromJson(const sim::JsonNode& node);
 
 }  // namespace mldm::ast

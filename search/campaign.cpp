@@ -152,12 +152,12 @@ void CampaignSpec::Validate() const {
     throw sim::InputError(where, "--solver", solver, "expected mcts, random or cem");
   if (tree_iterations < 1 || tree_iterations > 1000000000)
     throw sim::InputError(where, "--tree-iterations", std::to_string(tree_iterations), "must be in [1, 1e9]");
-  if ((iterations > 0) == (hours > 0.0))
-    throw sim::InputError(where, "budget", "", "give exactly one of --iterations and --hours");
   if (iterations < 0 || iterations > 1000000000000LL)
     throw sim::InputError(where, "--iterations", std::to_string(iterations), "must be in [1, 1e12]");
   if (!std::isfinite(hours) || hours < 0.0 || hours > 10000.0)
     throw sim::InputError(where, "--hours", Shown(hours), "must be in (0, 10000]");
+  if ((iterations > 0) == (hours > 0.0))
+    throw sim::InputError(where, "budget", "", "give exactly one of --iterations and --hours");
   if (!std::isfinite(cell) || cell <= 0.0 || cell > 1e6)
     throw sim::InputError(where, "--cell", Shown(cell), "must be in (0, 1e6]");
   ast::SolverConfig check = solver_config;

@@ -34,44 +34,7 @@ ast::Walk1dParams Walk1dFromJson(const nlohmann::json& configuration, const std:
   return params;
 }
 
-nlohmann::json ProposalJson(const ast::Proposal& p) { return {{"mean", p.mean}, {"stddev", p.stddev}}; }
-
-std::vector<double> NumberList(const sim::JsonNode& node, bool positive) {
-  std::vector<double> out;
-  const std::size_t n = node.Size();
-  for (std::size_t i = 0; i < n; ++i) out.push_back(positive ? node.Index(i).Positive() : node.Index(i).Number());
-  return out;
-}
-
 }  // namespace
-
-std::string SeedText(std::uint64_t seed) { return std::to_string(seed); }
-
-std::uint64_t ParseSeedText(const std::string& text, const std::string& file, const std::string& field) {
-  const std::string shown = "\"" + text + "\"";
-  auto fail = [&](const std::string& problem) { throw sim::InputError(file, field, shown, problem); };
-  std::uint64_t value = 0;
-  if (text.size() > 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X')) {
-    if (text.size() > 18) fail("a hex seed has at most 16 digits");
-    for (std::size_t i = 2; i < text.size(); ++i) {
-      const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(text[i])));
-      int digit;
-      if (c >= '0' && c <= '9') digit = c - '0';
-      else if (c >= 'a' && c <= 'f') digit = c - 'a' + 10;
-      else fail("expected a seed: decimal digits, or 0x and hex digits");
-      value = value * 16 + static_cast<std::uint64_t>(digit);
-    }
-    return value;
-  }
-  if (text.empty() || text.size() > 20) fail("expected a seed: decimal digits (0 to 18446744073709551615), or 0x and hex digits");
-  for (char c : text) {
-    if (c < '0' || c > '9') fail("expected a seed: decimal digits, or 0x and hex digits");
-    const auto digit = static_cast<std::uint64_t>(c - '0');
-    if (value > (UINT64_MAX - digit) / 10) fail("a seed must be at most 18446744073709551615");
-    value = value * 10 + digit;
-  }
-  return value;
-}
 
 nlohmann::json Walk1dConfigurationJson(const ast::Walk1dParams& params) {
   ast::Walk1dParams copy = params;
@@ -87,9 +50,6 @@ std::unique_ptr<System> MakeSystem(const SystemSpec& spec, const std::string& or
 }
 
 nlohmann::json CaseToJson(const Case& c) {
-  std::vector<std::string> actions;
-  actions.reserve(c.trace.actions.size());
-  for (std::uint64_t a : c.trace.actions) actions.push_back(SeedText(a));
   nlohmann::json doc = {
       {"format", kCaseFormat},
       {"system", c.system.kind},
@@ -97,7 +57,7 @@ nlohmann::json CaseToJson(const Case& c) {
       {"found_by",
        {{"solver", c.solver}, {"seed", SeedText(c.solver_seed)}, {"rank", c.rank}, {"parameters", c.solver_parameters}}},
       {"reset_seed", SeedText(c.trace.reset_seed)},
-      {"actions", actions},
+      {"actions", ast::SeedsToJson(c.trace.actions)},
       {"outcome",
        {{"event", c.trace.event_kind},
         {"step", c.trace.EventStep()},
@@ -113,10 +73,7 @@ nlohmann::json CaseToJson(const Case& c) {
     doc["planner"] = c.system.planner;
   }
   if (!c.expect.empty()) doc["regression"] = {{"expect", c.expect}};
-  if (!c.trace.proposals.empty()) {
-    nlohmann::json& proposals = doc["proposals"] = nlohmann::json::array();
-    for (const auto& p : c.trace.proposals) proposals.push_back(ProposalJson(p));
-  }
+  if (!c.trace.proposals.empty()) doc["proposals"] = ast::ProposalsToJson(c.trace.proposals);
   return doc;
 }
 
@@ -176,31 +133,9 @@ Case ParseCase(const nlohmann::json& doc, const std::string& file) {
   }
 
   c.trace.reset_seed = ParseSeedText(root.At("reset_seed").String(), file, "reset_seed");
-  const sim::JsonNode actions = root.At("actions");
-  const std::size_t steps = actions.Size();
-  if (steps == 0) actions.Fail("a case has at least one action");
-  for (std::size_t i = 0; i < steps; ++i) {
-    const sim::JsonNode a = actions.Index(i);
-    if (!a.IsString()) a.Fail("expected a seed as a string (JSON numbers lose precision above 2^53)");
-    c.trace.actions.push_back(ParseSeedText(a.String(), file, a.path()));
-  }
-  if (root.Has("proposals")) {
-    const sim::JsonNode proposals = root.At("proposals");
-    if (proposals.Size() != steps)
-      proposals.Fail("expected one proposal per action (" + std::to_string(steps) + ")");
-    for (std::size_t i = 0; i < steps; ++i) {
-      const sim::JsonNode p = proposals.Index(i);
-      p.AllowOnly({"mean", "stddev"});
-      ast::Proposal proposal;
-      proposal.mean = NumberList(p.At("mean"), false);
-      proposal.stddev = NumberList(p.At("stddev"), true);
-      if (proposal.mean.empty()) p.At("mean").Fail("expected one value per disturbance dimension");
-      if (proposal.stddev.size() != proposal.mean.size()) p.At("stddev").Fail("expected as many values as mean");
-      if (i > 0 && proposal.mean.size() != c.trace.proposals.front().mean.size())
-        p.At("mean").Fail("every proposal has one value per disturbance dimension");
-      c.trace.proposals.push_back(std::move(proposal));
-    }
-  }
+  c.trace.actions = ast::SeedsFromJson(root.At("actions"));
+  const std::size_t steps = c.trace.actions.size();
+  if (root.Has("proposals")) c.trace.proposals = ast::ProposalsFromJson(root.At("proposals"), steps);
 
   const sim::JsonNode outcome = root.At("outcome");
   outcome.AllowOnly({"event", "step", "time_s", "x", "y", "log_likelihoods", "log_likelihood", "distance"});
@@ -214,13 +149,8 @@ Case ParseCase(const nlohmann::json& doc, const std::string& file) {
   c.event.time_s = outcome.At("time_s").Number();
   c.event.x = outcome.At("x").Number();
   c.event.y = outcome.At("y").Number();
-  const sim::JsonNode lls = outcome.At("log_likelihoods");
-  c.trace.log_likelihoods = NumberList(lls, false);
-  if (c.trace.log_likelihoods.size() != steps) lls.Fail("expected one per action (" + std::to_string(steps) + ")");
-  const sim::JsonNode total = outcome.At("log_likelihood");
-  c.trace.log_likelihood = total.Number();
-  if (c.trace.log_likelihood != ast::TotalLogLikelihood(c.trace.log_likelihoods))
-    total.Fail("is not the sum of outcome.log_likelihoods, " + Number(ast::TotalLogLikelihood(c.trace.log_likelihoods)));
+  c.trace.log_likelihoods = ast::LogLikelihoodsFromJson(outcome.At("log_likelihoods"), outcome.At("log_likelihood"), steps);
+  c.trace.log_likelihood = outcome.At("log_likelihood").Number();
   c.trace.distance = outcome.At("distance").NonNegative();
 
   const sim::JsonNode fingerprint = root.At("fingerprint");

@@ -105,9 +105,8 @@ ReplayReport ReplayCase(System& system, const Case& c);
 // trace back (a system that is not deterministic).
 Case CaseFromTrace(System& system, const SystemSpec& spec, const ast::Trace& trace);
 
-// Seeds as case files write them: decimal; read back from decimal or 0x-prefixed hex strings.
-std::string SeedText(std::uint64_t seed);
-// Throws sim::InputError(file, field, text, ...) unless `text` is a seed.
-std::uint64_t ParseSeedText(const std::string& text, const std::string& file, const std::string& field);
+// Seeds as every file writes them (ast/trace.h): decimal strings.
+using ast::ParseSeedText;
+using ast::SeedText;
 
 }  // namespace mldm::search

@@ -36,9 +36,7 @@ std::string KeyName(const ClusterKey& key) {
   auto num = [](std::int64_t v) { return v < 0 ? "m" + std::to_string(-v) : std::to_string(v); };
   std::string name = key.kind + "-x" + num(key.cell_x) + "-y" + num(key.cell_y);
   if (!key.state.empty()) name += "-" + key.state;
-  for (char& c : name)
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
-  return name;
+  return sim::FileSafe(std::move(name));
 }
 
 Clusters::Clusters(double cell) : cell_(cell) {}
@@ -95,60 +93,6 @@ std::vector<const Cluster*> Clusters::Ranked() const {
   return out;
 }
 
-nlohmann::json TraceToJson(const ast::Trace& t) {
-  std::vector<std::string> actions;
-  actions.reserve(t.actions.size());
-  for (std::uint64_t a : t.actions) actions.push_back(SeedText(a));
-  nlohmann::json j = {{"reset_seed", SeedText(t.reset_seed)}, {"actions", actions},
-                      {"log_likelihoods", t.log_likelihoods}, {"log_likelihood", t.log_likelihood},
-                      {"event", t.event_kind}, {"distance", t.distance}};
-  if (!t.proposals.empty()) {
-    nlohmann::json& ps = j["proposals"] = nlohmann::json::array();
-    for (const auto& p : t.proposals) ps.push_back({{"mean", p.mean}, {"stddev", p.stddev}});
-  }
-  return j;
-}
-
-ast::Trace TraceFromJson(const nlohmann::json& doc, const std::string& file, const std::string& field) {
-  const sim::JsonNode root(doc, file, field);
-  root.RequireObject();
-  root.AllowOnly({"reset_seed", "actions", "log_likelihoods", "log_likelihood", "event", "distance", "proposals"});
-  ast::Trace t;
-  t.reset_seed = ParseSeedText(root.At("reset_seed").String(), file, field + ".reset_seed");
-  const sim::JsonNode actions = root.At("actions");
-  const std::size_t steps = actions.Size();
-  if (steps == 0) actions.Fail("a failure has at least one action");
-  for (std::size_t i = 0; i < steps; ++i) {
-    const sim::JsonNode a = actions.Index(i);
-    if (!a.IsString()) a.Fail("expected a seed as a string");
-    t.actions.push_back(ParseSeedText(a.String(), file, a.path()));
-  }
-  const sim::JsonNode lls = root.At("log_likelihoods");
-  if (lls.Size() != steps) lls.Fail("expected one per action (" + std::to_string(steps) + ")");
-  for (std::size_t i = 0; i < steps; ++i) t.log_likelihoods.push_back(lls.Index(i).Number());
-  const sim::JsonNode total = root.At("log_likelihood");
-  t.log_likelihood = total.Number();
-  if (t.log_likelihood != ast::TotalLogLikelihood(t.log_likelihoods)) total.Fail("is not the sum of log_likelihoods");
-  t.event = true;
-  t.event_kind = root.At("event").String();
-  if (t.event_kind.empty()) root.At("event").Fail("expected the failure's kind");
-  t.distance = root.At("distance").NonNegative();
-  if (root.Has("proposals")) {
-    const sim::JsonNode ps = root.At("proposals");
-    if (ps.Size() != steps) ps.Fail("expected one proposal per action");
-    for (std::size_t i = 0; i < steps; ++i) {
-      const sim::JsonNode p = ps.Index(i);
-      p.AllowOnly({"mean", "stddev"});
-      ast::Proposal q;
-      for (std::size_t d = 0; d < p.At("mean").Size(); ++d) q.mean.push_back(p.At("mean").Index(d).Number());
-      for (std::size_t d = 0; d < p.At("stddev").Size(); ++d) q.stddev.push_back(p.At("stddev").Index(d).Positive());
-      if (q.mean.empty() || q.mean.size() != q.stddev.size()) p.Fail("expected mean and stddev of one size");
-      t.proposals.push_back(std::move(q));
-    }
-  }
-  return t;
-}
-
 nlohmann::json ClustersToJson(const Clusters& clusters) {
   nlohmann::json list = nlohmann::json::array();
   for (const auto& [key, c] : clusters.map()) {
@@ -159,7 +103,7 @@ nlohmann::json ClustersToJson(const Clusters& clusters) {
                     {"count", c.count},
                     {"best",
                      {{"tree", b.tree}, {"ordinal", b.ordinal}, {"x", b.x}, {"y", b.y}, {"time_s", b.time_s},
-                      {"trace", TraceToJson(b.trace)}}}});
+                      {"trace", ast::TraceToJson(b.trace)}}}});
   }
   return {{"cell", clusters.cell()}, {"clusters", list}};
 }
@@ -184,7 +128,8 @@ Clusters ClustersFromJson(const nlohmann::json& doc, const std::string& file) {
     f.x = best.At("x").Number();
     f.y = best.At("y").Number();
     f.time_s = best.At("time_s").Number();
-    f.trace = TraceFromJson(best.At("trace").json(), file, best.At("trace").path());
+    f.trace = ast::TraceFromJson(best.At("trace"));
+    if (!f.trace.event) best.At("trace").At("event").Fail("expected the failure's kind");
     if (f.trace.event_kind != f.kind) best.At("trace").At("event").Fail("differs from the cluster's kind");
     const ClusterKey key = KeyOf(f, out.cell());
     const sim::JsonNode cell = c.At("cell");

@@ -81,14 +81,10 @@ class Clusters {
 };
 
 // {"cell", "clusters": [{"kind", "cell": [i, j], "state", "count", "best": {"tree", "ordinal",
-// "x", "y", "time_s", "trace": {...}}}, ...]}, seeds as decimal strings.
+// "x", "y", "time_s", "trace": ast::TraceToJson}}, ...]}.
 nlohmann::json ClustersToJson(const Clusters& clusters);
 // Reads what ClustersToJson wrote; a bad document is a sim::InputError naming `file` and the field.
 Clusters ClustersFromJson(const nlohmann::json& doc, const std::string& file);
-
-// A trace as checkpoints keep it (seeds as strings), and back.
-nlohmann::json TraceToJson(const ast::Trace& trace);
-ast::Trace TraceFromJson(const nlohmann::json& doc, const std::string& file, const std::string& field);
 
 // Failures counted by kind: "collision 1, stuck 3" (empty when there are none), and the total.
 std::string KindCounts(const std::map<std::string, std::int64_t>& by_kind);

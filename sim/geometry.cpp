@@ -100,25 +100,6 @@ double PointBoxLocal(Vec2 p, double hx, double hy) {
   return std::sqrt(dx * dx + dy * dy);
 }
 
-// Liang-Barsky: does the segment a->b meet the box [-hx, hx] x [-hy, hy]?
-bool SegmentHitsBoxLocal(Vec2 a, Vec2 b, double hx, double hy) {
-  double t0 = 0.0, t1 = 1.0;
-  const Vec2 d = b - a;
-  const double p[4] = {-d.x, d.x, -d.y, d.y};
-  const double q[4] = {a.x + hx, hx - a.x, a.y + hy, hy - a.y};
-  for (int i = 0; i < 4; ++i) {
-    if (p[i] == 0.0) {
-      if (q[i] < 0.0) return false;
-    } else {
-      const double r = q[i] / p[i];
-      if (p[i] < 0.0) t0 = std::fmax(t0, r);
-      else t1 = std::fmin(t1, r);
-      if (t0 > t1) return false;
-    }
-  }
-  return true;
-}
-
 Vec2 ToBoxFrame(const OrientedBox& box, Vec2 p) {
   const double c = std::cos(box.pose.theta), s = std::sin(box.pose.theta);
   const Vec2 d = p - box.pose.position();
@@ -130,7 +111,7 @@ Vec2 ToBoxFrame(const OrientedBox& box, Vec2 p) {
 double BoxSegmentDistance(const OrientedBox& box, const Segment& seg) {
   const Vec2 a = ToBoxFrame(box, seg.a), b = ToBoxFrame(box, seg.b);
   const double hx = box.half_length, hy = box.half_width;
-  if (SegmentHitsBoxLocal(a, b, hx, hy)) return 0.0;
+  if (SegmentMeetsBox(a, b, {-hx, -hy}, {hx, hy})) return 0.0;
   // Disjoint convex sets: the closest pair has an endpoint of the segment or a box corner.
   double d = std::fmin(PointBoxLocal(a, hx, hy), PointBoxLocal(b, hx, hy));
   const Segment local{a, b};
@@ -141,6 +122,26 @@ double BoxSegmentDistance(const OrientedBox& box, const Segment& seg) {
 
 double BoxCircleDistance(const OrientedBox& box, const Circle& c) {
   return std::fmax(PointBoxLocal(ToBoxFrame(box, c.center), box.half_length, box.half_width) - c.radius, 0.0);
+}
+
+bool SegmentMeetsBox(Vec2 a, Vec2 b, Vec2 lo, Vec2 hi) {
+  if (std::isnan(a.x) || std::isnan(a.y) || std::isnan(b.x) || std::isnan(b.y)) return false;
+  // Liang-Barsky: the part of a + t (b - a), t in [0, 1], inside each of the four half planes.
+  double t0 = 0.0, t1 = 1.0;
+  const Vec2 d = b - a;
+  const double p[4] = {-d.x, d.x, -d.y, d.y};
+  const double q[4] = {a.x - lo.x, hi.x - a.x, a.y - lo.y, hi.y - a.y};
+  for (int i = 0; i < 4; ++i) {
+    if (p[i] == 0.0) {
+      if (q[i] < 0.0) return false;  // parallel to this side and outside it
+    } else {
+      const double r = q[i] / p[i];
+      if (p[i] < 0.0) t0 = std::fmax(t0, r);
+      else t1 = std::fmin(t1, r);
+      if (t0 > t1) return false;
+    }
+  }
+  return true;
 }
 
 double PointAabbDistance(Vec2 p, Vec2 lo, Vec2 hi) {

@@ -91,6 +91,10 @@ struct OrientedBox {
 // Euclidean distance between the box and the primitive; 0 when they touch or overlap.
 double BoxSegmentDistance(const OrientedBox& box, const Segment& s);
 double BoxCircleDistance(const OrientedBox& box, const Circle& c);
+// Whether the segment a->b meets the axis-aligned box [lo, hi] (touching counts); a segment
+// with a NaN coordinate meets no box. The one segment-box clipping: the LiDAR grid's cells
+// and the footprint's contact test both use it.
+bool SegmentMeetsBox(Vec2 a, Vec2 b, Vec2 lo, Vec2 hi);
 // Distance from a point to an axis-aligned square [lo, hi].
 double PointAabbDistance(Vec2 p, Vec2 lo, Vec2 hi);
 

@@ -1,5 +1,6 @@
 #include "sim/input.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -28,6 +29,12 @@ std::string JsonNode::ValueText() const {
   std::string s = j_->dump();
   if (s.size() > 48) s = s.substr(0, 45) + "...";
   return s;
+}
+
+std::string FileSafe(std::string text) {
+  for (char& c : text)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
+  return text;
 }
 
 void JsonNode::Fail(const std::string& problem) const { throw InputError(file_, path_, ValueText(), problem); }

@@ -65,6 +65,10 @@ class JsonNode {
   std::string path_;
 };
 
+// `text` with every character but letters, digits, '-' and '_' replaced by '_': a name that
+// is safe in a file name on every system (case files, campaign clusters).
+std::string FileSafe(std::string text);
+
 // Parses the file at `path` as JSON; a missing file or a syntax error is an InputError.
 nlohmann::json ReadJsonFile(const std::string& path);
 nlohmann::json ParseJsonText(const std::string& text, const std::string& origin);

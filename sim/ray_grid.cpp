@@ -6,29 +6,6 @@
 
 namespace mldm::sim {
 
-namespace {
-
-// Conservative overlap of a segment with an axis-aligned cell (slab clipping).
-bool SegmentTouchesBox(const Segment& s, Vec2 lo, Vec2 hi) {
-  double t0 = 0.0, t1 = 1.0;
-  const Vec2 d = s.b - s.a;
-  const double p[4] = {-d.x, d.x, -d.y, d.y};
-  const double q[4] = {s.a.x - lo.x, hi.x - s.a.x, s.a.y - lo.y, hi.y - s.a.y};
-  for (int i = 0; i < 4; ++i) {
-    if (p[i] == 0.0) {
-      if (q[i] < 0.0) return false;
-    } else {
-      const double r = q[i] / p[i];
-      if (p[i] < 0.0) t0 = std::max(t0, r);
-      else t1 = std::min(t1, r);
-      if (t0 > t1) return false;
-    }
-  }
-  return true;
-}
-
-}  // namespace
-
 RayGrid::RayGrid(std::vector<Segment> segments, std::vector<Circle> circles, Vec2 lo, Vec2 hi, double cell_m)
     : segments_(std::move(segments)), circles_(std::move(circles)) {
   // Pad so that every primitive touching the bounds is inside the grid.
@@ -46,7 +23,7 @@ RayGrid::RayGrid(std::vector<Segment> segments, std::vector<Circle> circles, Vec
       for (int x = x0; x <= x1; ++x) {
         const Vec2 c = grid_.Center(x, y);
         const Vec2 h{cell_m / 2 + eps, cell_m / 2 + eps};
-        if (SegmentTouchesBox(s, c - h, c + h)) cells[grid_.Index(x, y)].push_back(i);
+        if (SegmentMeetsBox(s.a, s.b, c - h, c + h)) cells[grid_.Index(x, y)].push_back(i);
       }
   }
   for (std::uint32_t i = 0; i < circles_.size(); ++i) {

@@ -40,6 +40,22 @@ TEST(Geometry, BoxSegmentDistance) {
   EXPECT_NEAR(BoxCircleDistance(box, {{3, 0}, 1}), 1.5, 1e-12);
 }
 
+TEST(Geometry, SegmentMeetsBox) {
+  const Vec2 lo{0, 0}, hi{2, 1};
+  EXPECT_TRUE(SegmentMeetsBox({-1, 0.5}, {3, 0.5}, lo, hi));   // straight through
+  EXPECT_TRUE(SegmentMeetsBox({0.5, 0.5}, {1, 0.6}, lo, hi));  // wholly inside
+  EXPECT_TRUE(SegmentMeetsBox({-1, 1}, {3, 1}, lo, hi));       // along the top side: touching counts
+  EXPECT_TRUE(SegmentMeetsBox({2, 1}, {3, 2}, lo, hi));        // from a corner out
+  EXPECT_FALSE(SegmentMeetsBox({-1, 1.01}, {3, 1.01}, lo, hi));
+  EXPECT_FALSE(SegmentMeetsBox({-1, 0}, {0, 2}, lo, hi));      // passes the corner (0, 1) outside
+  EXPECT_FALSE(SegmentMeetsBox({3, 0.5}, {4, 0.5}, lo, hi));   // beyond the right side
+  EXPECT_FALSE(SegmentMeetsBox({0.5, 1.5}, {0.5, 1.5}, lo, hi));  // a point outside
+  EXPECT_TRUE(SegmentMeetsBox({0.5, 0.5}, {0.5, 0.5}, lo, hi));   // a point inside
+  const double nan = std::nan("");
+  EXPECT_FALSE(SegmentMeetsBox({nan, 0.5}, {1, 0.5}, lo, hi));
+  EXPECT_FALSE(SegmentMeetsBox({0.5, 0.5}, {0.5, nan}, lo, hi));
+}
+
 TEST(Geometry, PointInPolygonAndArea) {
   const std::vector<Vec2> l_shape{{0, 0}, {4, 0}, {4, 1}, {1, 1}, {1, 4}, {0, 4}};
   EXPECT_TRUE(PointInPolygon(l_shape, {0.5, 3}));

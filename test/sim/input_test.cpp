@@ -1,5 +1,5 @@
 // sim/input.h's atomic writes: a write leaves the file whole or not at all, and the temporary
-// files a killed write leaves behind are found and removed.
+// files a killed write leaves behind are found and removed; file-safe names.
 #include "sim/input.h"
 
 #include <filesystem>
@@ -47,6 +47,12 @@ TEST(WriteFileAtomic, StaleTemporariesAreRemovedByPrefix) {
   for (const char* kept : {"checkpoint.json", ".hidden", "a.tmp.json"}) EXPECT_TRUE(std::filesystem::exists(dir / kept)) << kept;
   RemoveStaleTemporaries((dir / "missing").string());  // no folder: nothing, no error
   std::filesystem::remove_all(dir);
+}
+
+TEST(FileSafe, KeepsLettersDigitsDashesAndUnderscores) {
+  EXPECT_EQ(FileSafe("stuck-x12-ym3_global"), "stuck-x12-ym3_global");
+  EXPECT_EQ(FileSafe("a/b c.d\\e:\xc3\xa9"), "a_b_c_d_e___");
+  EXPECT_EQ(FileSafe(""), "");
 }
 
 }  // namespace
