@@ -15,9 +15,11 @@
 #include <tbb/parallel_for.h>
 
 #include "search/configuration.h"
+#include "planner/episode_runner.h"
 #include "planner/planner.h"
 #include "sim/chart.h"
 #include "sim/episode.h"
+#include "sim/input.h"
 #include "sim/stats.h"
 #include "sim/world.h"
 
@@ -40,20 +42,19 @@ EpisodeResult RunOne(const sim::World& world, const planner::PlannerConfig& conf
   EpisodeResult out;
   const auto t0 = std::chrono::steady_clock::now();
   planner::Planner stack(config, world, seed);
-  sim::EpisodeState s = sim::Reset(world, seed);
+  planner::EpisodeCursor episode{sim::Reset(world, seed)};
+  const sim::EpisodeState& s = episode.state;
   const auto ticks = static_cast<std::int64_t>(std::llround(minutes * 60.0 * world.params().tick_hz));
   const auto every = std::max<std::int64_t>(1, std::llround(sample_s * world.params().tick_hz));
-  bool scanned = true;
   out.curve.push_back(s.coverage.CoveredM2());
-  while (s.tick < ticks) {
+  // The episode loop a curve sample at a time; a lost robot covers nothing more, so its curve
+  // stays flat to the end.
+  for (std::int64_t t = 0; t < ticks;) {
     if (g_interrupted.load(std::memory_order_relaxed)) return out;  // not done: left out of the table
-    if (s.alive) {
-      const sim::VelocityCommand cmd = stack.Command(world, s, scanned);
-      scanned = sim::Step(world, s, cmd).scanned;
-    } else {
-      ++s.tick;  // a lost robot covers nothing more; its curve stays flat to the end
-    }
-    if (s.tick % every == 0) out.curve.push_back(s.coverage.CoveredM2());
+    const std::int64_t next = std::min(ticks, (t / every + 1) * every);
+    if (s.alive) planner::RunTicks(world, stack, episode, next);
+    t = next;
+    if (t % every == 0) out.curve.push_back(s.coverage.CoveredM2());
   }
   out.done = true;
   out.covered_m2 = s.coverage.CoveredM2();
@@ -90,15 +91,13 @@ int Evaluate(const EvaluateArgs& a) {
     std::string l = worlds[i]->scenario().name;
     if (const auto colon = a.scenarios[i].find(':'); colon != std::string::npos && a.scenarios[i].find('/') == std::string::npos)
       l += "-" + a.scenarios[i].substr(colon + 1);
-    for (char& c : l)
-      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
+    l = sim::FileSafe(std::move(l));
     if (l.empty()) l = "scenario";
     while (std::find(label.begin(), label.end(), l) != label.end()) l += "_" + std::to_string(i);
     label.push_back(l);
   }
   for (const auto& p : a.planners)
-    if (p != "mldm" && p != "hcp" && p != "nbv" && p != "hfe")
-      throw sim::InputError("--planners", "", p, "expected mldm, hcp, nbv or hfe");
+    if (!planner::FindPlannerKind(p)) throw sim::InputError("--planners", "", p, "expected " + planner::PlannerKindList());
   std::error_code ec;
   std::filesystem::create_directories(a.out, ec);
   if (ec) throw sim::InputError(a.out, "--out", a.out, "cannot create the directory: " + ec.message());

@@ -7,11 +7,13 @@
 #include <string>
 #include <vector>
 
+#include "planner/registry.h"
+
 namespace mldm {
 
 struct EvaluateArgs {
   std::vector<std::string> scenarios{"subway", "maze", "cave"};
-  std::vector<std::string> planners{"mldm", "hcp", "nbv", "hfe"};
+  std::vector<std::string> planners = planner::PlannerKindNames();  // every registered kind
   std::vector<std::uint64_t> seeds{1, 2, 3, 4, 5};
   double minutes = 20.0;
   double sample_s = 10.0;  // the coverage curve's step

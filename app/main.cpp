@@ -18,6 +18,7 @@
 #include "planner/controller.h"
 #include "planner/episode_runner.h"
 #include "planner/planner.h"
+#include "planner/registry.h"
 #include "sim/config.h"
 #include "sim/episode_log.h"
 #include "sim/input.h"
@@ -193,8 +194,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   explore->add_option("--minutes", ex.minutes, "Simulated minutes")->capture_default_str();
   explore->add_option("--log", ex.log, "Write the episode log (JSON Lines) here, for render");
-  explore->add_option("--planner", ex.planner, "mldm | hcp | nbv | hfe, or the simple drivers wander | waypoints (default: the configuration's planner.kind, mldm)")
-      ->check(CLI::IsMember({"mldm", "hcp", "nbv", "hfe", "wander", "waypoints"}));
+  std::vector<std::string> drivers = planner::PlannerKindNames();
+  drivers.insert(drivers.end(), {"wander", "waypoints"});
+  explore->add_option("--planner", ex.planner, planner::PlannerKindChoices() + ", or the simple drivers wander | waypoints (default: the configuration's planner.kind, mldm)")
+      ->check(CLI::IsMember(drivers));
   explore->add_option("--waypoints", ex.waypoints, "For --planner waypoints: \"x,y;x,y;...\"");
   explore->add_option("--config", ex.config, "Configuration file (mldm-ast/config@1, docs/CONFIG.md)");
   explore->add_option("--set", ex.sets, "Override one parameter: key=value (repeatable)");
@@ -237,8 +240,8 @@ int main(int argc, char** argv) {
     cmd->add_option("--system", a.system, "walk1d, or robot (the default, with --scenario and --planner)")
         ->check(CLI::IsMember({"walk1d", "robot"}));
     cmd->add_option("--scenario", a.scenario, "subway | maze | cave | NAME:SEED | path to a scenario JSON");
-    cmd->add_option("--planner", a.planner, "mldm | hcp | nbv | hfe (default: the configuration's planner.kind, mldm)")
-        ->check(CLI::IsMember({"mldm", "hcp", "nbv", "hfe"}));
+    cmd->add_option("--planner", a.planner, planner::PlannerKindChoices() + " (default: the configuration's planner.kind, mldm)")
+        ->check(CLI::IsMember(planner::PlannerKindNames()));
     cmd->add_option("--config", a.config, "Configuration file (mldm-ast/config@1); may hold ast.* keys, and walk1d's");
     cmd->add_option("--set", a.sets, "Override one parameter: key=value (repeatable; ast.* for the solver, start= etc. for walk1d)");
   };
@@ -308,8 +311,8 @@ int main(int argc, char** argv) {
   compare_cfg->add_option("configs", cc.configs, "Configuration files (mldm-ast/config@1), or key=value,key=value")->required();
   compare_cfg->add_option("--system", cc.system, "walk1d, or robot (the default)")->check(CLI::IsMember({"walk1d", "robot"}));
   compare_cfg->add_option("--scenario", cc.scenario, "subway | maze | cave | NAME:SEED | path");
-  compare_cfg->add_option("--planner", cc.planner, "mldm | hcp | nbv | hfe (a configuration may set planner.kind instead)")
-      ->check(CLI::IsMember({"mldm", "hcp", "nbv", "hfe"}));
+  compare_cfg->add_option("--planner", cc.planner, planner::PlannerKindChoices() + " (a configuration may set planner.kind instead)")
+      ->check(CLI::IsMember(planner::PlannerKindNames()));
   compare_cfg->add_option("--set", cc.sets, "key=value for every configuration (repeatable), before its own");
   compare_cfg->add_option("--method", cc.method, "mc | is | ams")->check(CLI::IsMember({"mc", "is", "ams"}))->capture_default_str();
   compare_cfg->add_option("--budget", cc.budget, "Simulator steps per configuration")->capture_default_str();

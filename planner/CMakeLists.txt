@@ -1,7 +1,11 @@
+# The planner kinds (planner/registry.h): every file of kinds/, so that a new kind is one new
+# file (and one line of registry.cpp's list).
+file(GLOB planner_kinds CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kinds/*.cpp)
 add_library(mldm_planner
   astar.cpp
   controller.cpp
   episode_runner.cpp
+  execution.cpp
   frontier.cpp
   global_irm.cpp
   graph_disturbance.cpp
@@ -9,7 +13,12 @@ add_library(mldm_planner
   local_policy.cpp
   mldm.cpp
   planner.cpp
+  planner_config.cpp
+  planning_cycle.cpp
+  registry.cpp
   robot_map.cpp
+  watchdogs.cpp
+  ${planner_kinds}
 )
 add_library(mldm::planner ALIAS mldm_planner)
 target_link_libraries(mldm_planner PUBLIC mldm::sim PRIVATE NLopt::nlopt)

@@ -4,31 +4,54 @@
 
 namespace mldm::planner {
 
-EpisodeRun RunEpisode(const sim::World& world, Controller& controller, std::uint64_t seed, double sim_seconds, bool record) {
-  EpisodeRun run;
-  sim::EpisodeState& s = run.final_state;
-  s = sim::Reset(world, seed);
-  const auto ticks = static_cast<std::int64_t>(std::llround(sim_seconds * world.params().tick_hz));
-  if (record) {
-    run.log.scenario_source = world.scenario().source;
-    run.log.seed = seed;
-    run.log.controller = controller.name();
-    run.log.samples.push_back(sim::SampleOf(world, s));
-    controller.StartRecording();
-  }
-  bool scanned = true;
-  while (s.tick < ticks && s.alive) {
-    const sim::VelocityCommand cmd = controller.Command(world, s, scanned);
+void EpisodeRecorder::Start(const sim::World& world, Controller& controller, std::uint64_t seed,
+                            const sim::EpisodeState& state) {
+  log_ = {};
+  log_.scenario_source = world.scenario().source;
+  log_.seed = seed;
+  log_.controller = controller.name();
+  log_.samples.push_back(sim::SampleOf(world, state));
+  controller.StartRecording();
+}
+
+void EpisodeRecorder::AfterTick(const sim::World& world, const sim::EpisodeState& state, const sim::StepResult& tick) {
+  if (tick.scanned || tick.new_events > 0 || !state.alive) log_.samples.push_back(sim::SampleOf(world, state));
+}
+
+sim::EpisodeLog EpisodeRecorder::Log(const sim::World& world, const sim::EpisodeState& state,
+                                     const Controller& controller) const {
+  sim::EpisodeLog log = log_;
+  log.events = state.events;
+  log.extra = controller.LogRecords();
+  sim::CaptureCoverage(state, log);
+  log.summary = EpisodeSummary(world, state);
+  return log;
+}
+
+std::int64_t RunTicks(const sim::World& world, Controller& controller, EpisodeCursor& episode, std::int64_t end_tick,
+                      bool stop_at_event, EpisodeRecorder* recorder) {
+  sim::EpisodeState& s = episode.state;
+  std::int64_t ticks = 0;
+  while (s.tick < end_tick && s.alive) {
+    const sim::VelocityCommand cmd = controller.Command(world, s, episode.scanned);
     const sim::StepResult r = sim::Step(world, s, cmd);
-    scanned = r.scanned;
-    if (record && (r.scanned || r.new_events > 0 || !s.alive)) run.log.samples.push_back(sim::SampleOf(world, s));
+    episode.scanned = r.scanned;
+    ++ticks;
+    if (recorder) recorder->AfterTick(world, s, r);
+    if (stop_at_event && r.new_events > 0) break;
   }
-  if (record) {
-    run.log.events = s.events;
-    run.log.extra = controller.LogRecords();
-    sim::CaptureCoverage(s, run.log);
-    run.log.summary = EpisodeSummary(world, s);
-  }
+  return ticks;
+}
+
+EpisodeRun RunEpisode(const sim::World& world, Controller& controller, std::uint64_t seed, double sim_seconds, bool record) {
+  EpisodeCursor episode{sim::Reset(world, seed)};
+  EpisodeRecorder recorder;
+  if (record) recorder.Start(world, controller, seed, episode.state);
+  const auto ticks = static_cast<std::int64_t>(std::llround(sim_seconds * world.params().tick_hz));
+  RunTicks(world, controller, episode, ticks, false, record ? &recorder : nullptr);
+  EpisodeRun run;
+  if (record) run.log = recorder.Log(world, episode.state, controller);
+  run.final_state = std::move(episode.state);
   return run;
 }
 

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "ast/solver.h"
+#include "planner/registry.h"
 #include "search/walk1d_system.h"
 #include "sim/config.h"
 #include "sim/input.h"
@@ -14,11 +15,6 @@
 namespace mldm::search {
 
 namespace {
-
-const std::vector<std::string>& RobotPlanners() {
-  static const std::vector<std::string> names = {"mldm", "hcp", "nbv", "hfe"};
-  return names;
-}
 
 // As the case file writes it: the shortest text that reads back to the same double.
 std::string Number(double v) { return nlohmann::json(v).dump(); }
@@ -103,9 +99,7 @@ Case ParseCase(const nlohmann::json& doc, const std::string& file) {
     c.system.scenario = scenario.json();
     const sim::JsonNode planner = root.At("planner");
     c.system.planner = planner.String();
-    const auto& planners = RobotPlanners();
-    if (std::find(planners.begin(), planners.end(), c.system.planner) == planners.end())
-      planner.Fail("expected mldm, hcp, nbv or hfe");
+    if (!planner::FindPlannerKind(c.system.planner)) planner.Fail("expected " + planner::PlannerKindList());
     // The scenario and the configuration are checked by building what they describe.
     ValidateRobotSpec(c.system, file);
   } else {

@@ -33,9 +33,14 @@ ClusterKey KeyOf(const Failure& f, double cell) {
 }
 
 std::string KeyName(const ClusterKey& key) {
-  auto num = [](std::int64_t v) { return v < 0 ? "m" + std::to_string(-v) : std::to_string(v); };
-  std::string name = key.kind + "-x" + num(key.cell_x) + "-y" + num(key.cell_y);
-  if (!key.state.empty()) name += "-" + key.state;
+  // m for minus; -INT64_MIN is not an int64, so the magnitude is taken unsigned.
+  auto num = [](std::int64_t v) {
+    const std::uint64_t magnitude = v < 0 ? 0 - static_cast<std::uint64_t>(v) : static_cast<std::uint64_t>(v);
+    return (v < 0 ? std::string("m") : std::string()) + std::to_string(magnitude);
+  };
+  std::string name = key.kind;
+  name.append("-x").append(num(key.cell_x)).append("-y").append(num(key.cell_y));
+  if (!key.state.empty()) name.append("-").append(key.state);
   return sim::FileSafe(std::move(name));
 }
 

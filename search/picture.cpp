@@ -33,9 +33,10 @@ void DrawCase(System& system, const Case& c, const std::string& name, const std:
     }
     const double h = walk.params().horizon, th = walk.params().threshold;
     sim::LineChart chart;
-    chart.title = (options.title.empty() ? name : options.title) + ": " + what;
-    chart.x_label = "step";
-    chart.y_label = "x";
+    chart.title = options.title.empty() ? name : options.title;
+    chart.title.append(": ").append(what);
+    chart.x_label = std::string("step");  // not from a char* (a false -Wrestrict of GCC 12)
+    chart.y_label = std::string("x");
     chart.series.push_back(std::move(values));
     chart.series.push_back({"+threshold", {0.0, h}, {th, th}, {}, {}});
     chart.series.push_back({"-threshold", {0.0, h}, {-th, -th}, {}, {}});
@@ -57,7 +58,7 @@ void DrawCase(System& system, const Case& c, const std::string& name, const std:
       options.region_lo = {lo.x - margin_m, lo.y - margin_m};
       options.region_hi = {hi.x + margin_m, hi.y + margin_m};
     }
-    if (options.title.empty()) options.title = name + ": " + what;  // a title given is used as it is
+    if (options.title.empty()) options.title = std::string(name).append(": ").append(what);  // a title given is used as it is
     sim::Render(robot.world(), &log, out, options);
   }
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 
 #include "planner/episode_runner.h"
@@ -78,10 +79,11 @@ double Threshold(double p) { return p <= 0.0 ? INFINITY : sim::NormalQuantile(1.
 
 }  // namespace
 
+// The whole state of the robot under stress, a value: its default copy is a snapshot (the
+// planner's state is a value too, planner/planner_state.h).
 struct RobotSystem::State : ast::SimState {
-  sim::EpisodeState episode;
-  std::unique_ptr<planner::Planner> planner;
-  bool scanned = true;
+  planner::EpisodeCursor episode;
+  std::optional<planner::Planner> planner;
   int step = 0;
   std::uint64_t fingerprint = 0;
   // Stuck: the time coverage last grew, and the longest stretch without it (while frontiers remained).
@@ -94,31 +96,6 @@ struct RobotSystem::State : ast::SimState {
   int most_switches = 0;
   EventInfo event;
   int event_kind = -1;
-
-  State() = default;
-  State(const State& o)
-      : ast::SimState(o),
-        episode(o.episode),
-        planner(o.planner ? std::make_unique<planner::Planner>(*o.planner) : nullptr),
-        scanned(o.scanned),
-        step(o.step),
-        fingerprint(o.fingerprint),
-        covered_cells(o.covered_cells),
-        progress_s(o.progress_s),
-        longest_idle_s(o.longest_idle_s),
-        switches(o.switches),
-        switch_times(o.switch_times),
-        most_switches(o.most_switches),
-        event(o.event),
-        event_kind(o.event_kind) {}
-  State& operator=(const State& o) {
-    if (this != &o) {
-      State copy(o);
-      *this = std::move(copy);
-    }
-    return *this;
-  }
-  State& operator=(State&&) = default;
 };
 
 RobotSystem::RobotSystem(sim::ScenarioSpec scenario, const RobotSystemConfig& config)
@@ -127,9 +104,8 @@ RobotSystem::RobotSystem(sim::ScenarioSpec scenario, const RobotSystemConfig& co
       state_(std::make_unique<State>()),
       values_(kDims, 0.0) {
   config_.sim.Validate();
-  if (config_.planner.kind != "mldm" && config_.planner.kind != "hcp" && config_.planner.kind != "nbv" &&
-      config_.planner.kind != "hfe")
-    throw sim::InputError("configuration", "planner.kind", config_.planner.kind, "expected mldm, hcp, nbv or hfe");
+  if (!planner::FindPlannerKind(config_.planner.kind))
+    throw sim::InputError("configuration", "planner.kind", config_.planner.kind, "expected " + planner::PlannerKindList());
   Reset(0);
 }
 
@@ -143,32 +119,25 @@ std::vector<ast::Disturbance> RobotSystem::Disturbances() const {
 
 std::vector<std::string> RobotSystem::EventKinds() const { return {std::begin(kKindNames), std::end(kKindNames)}; }
 
-const sim::EpisodeState& RobotSystem::episode() const { return state_->episode; }
+const sim::EpisodeState& RobotSystem::episode() const { return state_->episode.state; }
 const planner::Planner& RobotSystem::planner() const { return *state_->planner; }
 
 void RobotSystem::Reset(std::uint64_t seed) {
   State s;
-  s.episode = sim::Reset(*world_, seed);
-  s.planner = std::make_unique<planner::Planner>(config_.planner, *world_, seed);
-  s.covered_cells = s.episode.coverage.covered_cells();
+  s.episode.state = sim::Reset(*world_, seed);
+  s.planner.emplace(config_.planner, *world_, seed);
+  s.covered_cells = s.episode.state.coverage.covered_cells();
   s.fingerprint = sim::Mix64(seed ^ 0x726F626F74ull);
   *state_ = std::move(s);
-  if (record_) {
-    log_ = {};
-    log_.scenario_source = world_->scenario().source;
-    log_.seed = seed;
-    log_.controller = config_.planner.kind;
-    log_.samples.push_back(sim::SampleOf(*world_, state_->episode));
-    state_->planner->StartRecording();
-  }
+  if (recorder_) recorder_->Start(*world_, *state_->planner, seed, state_->episode.state);
 }
 
 double RobotSystem::Distance() const {
   const State& s = *state_;
   if (s.event.happened) return 0.0;
   const StressParams& p = config_.stress;
-  const double collision = s.episode.min_obstacle_clearance_m / p.clearance_scale_m;
-  const double hazard = s.episode.min_lethal_clearance_m / p.clearance_scale_m;
+  const double collision = s.episode.state.min_obstacle_clearance_m / p.clearance_scale_m;
+  const double hazard = s.episode.state.min_lethal_clearance_m / p.clearance_scale_m;
   const double stuck = 1.0 - std::min(1.0, s.longest_idle_s / p.stuck_window_s);
   const double oscillation = 1.0 - std::min(1.0, s.most_switches / static_cast<double>(p.oscillation_switches + 1));
   return std::max(0.0, std::min({collision, hazard, stuck, oscillation}));
@@ -186,7 +155,7 @@ ast::StepResult RobotSystem::Advance(std::uint64_t action_seed, const ast::Propo
   const DisturbanceParams& d = config_.disturbance;
   const StressParams& sp = config_.stress;
   const sim::World& world = *world_;
-  sim::EpisodeState& ep = s.episode;
+  sim::EpisodeState& ep = s.episode.state;
   const double now = ep.time_s(world);
 
   // Terrain risk: this step's measurement bias; a hidden hazard from now on.
@@ -216,16 +185,11 @@ ast::StepResult RobotSystem::Advance(std::uint64_t action_seed, const ast::Propo
   }
   if (g.drop || g.hold_s > 0.0 || g.spurious) s.planner->DisturbGraph(g, now);
 
-  // The step's ticks, as RunEpisode runs them.
+  // The step's ticks, through the one episode loop; a failure ends the step at its tick.
   const auto ticks = std::max<std::int64_t>(1, std::llround(sp.step_s * world.params().tick_hz));
   const auto horizon = static_cast<std::int64_t>(std::llround(sp.horizon_s * world.params().tick_hz));
   const std::size_t events_before = ep.events.size();
-  for (std::int64_t i = 0; i < ticks && ep.tick < horizon && ep.alive && ep.events.size() == events_before; ++i) {
-    const sim::VelocityCommand cmd = s.planner->Command(world, ep, s.scanned);
-    const sim::StepResult r = sim::Step(world, ep, cmd);
-    s.scanned = r.scanned;
-    if (record_ && (r.scanned || r.new_events > 0 || !ep.alive)) log_.samples.push_back(sim::SampleOf(world, ep));
-  }
+  planner::RunTicks(world, *s.planner, s.episode, std::min(ep.tick + ticks, horizon), true, recorder_.get());
   ++s.step;
   const double t = ep.time_s(world);
   s.fingerprint = sim::Mix64(s.fingerprint ^ sim::Fingerprint(ep));
@@ -270,7 +234,7 @@ std::shared_ptr<const ast::SimState> RobotSystem::Save() const { return std::mak
 void RobotSystem::Restore(const ast::SimState& state) {
   const auto* s = dynamic_cast<const State*>(&state);
   if (!s) throw std::invalid_argument("RobotSystem::Restore: not a RobotSystem state");
-  if (record_) throw std::logic_error("RobotSystem::Restore while recording: a log is of one straight run");
+  if (recorder_) throw std::logic_error("RobotSystem::Restore while recording: a log is of one straight run");
   *state_ = *s;
 }
 
@@ -287,16 +251,11 @@ std::string RobotSystem::FailureState() const {
   return "none";
 }
 
-void RobotSystem::StartRecording() { record_ = true; }
+void RobotSystem::StartRecording() { recorder_ = std::make_unique<planner::EpisodeRecorder>(); }
 
 sim::EpisodeLog RobotSystem::Log() const {
-  if (!record_) throw std::logic_error("RobotSystem::Log without StartRecording");
-  sim::EpisodeLog log = log_;
-  const sim::EpisodeState& ep = state_->episode;
-  log.events = ep.events;
-  log.extra = state_->planner->LogRecords();
-  sim::CaptureCoverage(ep, log);
-  log.summary = planner::EpisodeSummary(*world_, ep);
+  if (!recorder_) throw std::logic_error("RobotSystem::Log without StartRecording");
+  sim::EpisodeLog log = recorder_->Log(*world_, state_->episode.state, *state_->planner);
   log.summary["planner"] = config_.planner.kind;
   if (state_->event.happened)
     log.summary["failure"] = {{"kind", state_->event.kind}, {"time_s", state_->event.time_s},

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "planner/episode_runner.h"
 #include "planner/planner.h"
 #include "search/system.h"
 #include "sim/config.h"
@@ -104,8 +105,7 @@ class RobotSystem final : public System {
   RobotSystemConfig config_;
   std::unique_ptr<State> state_;
   std::vector<double> values_;
-  bool record_ = false;
-  sim::EpisodeLog log_;  // while recording: the trajectory so far
+  std::unique_ptr<planner::EpisodeRecorder> recorder_;  // while recording
 };
 
 }  // namespace mldm::search

@@ -44,7 +44,7 @@ class Checked final : public Controller {
   double last_checked_ = -1.0;
 };
 
-class Conformance : public ::testing::TestWithParam<const char*> {};
+class Conformance : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(Conformance, ExploresAKnownRoomWithinLimits) {
   const auto world = test::MakeWorld(kRoom);
@@ -60,7 +60,7 @@ TEST_P(Conformance, ExploresAKnownRoomWithinLimits) {
   EXPECT_TRUE(run.final_state.alive);
 }
 
-INSTANTIATE_TEST_SUITE_P(EveryPlanner, Conformance, ::testing::Values("mldm", "hcp", "nbv", "hfe"));
+INSTANTIATE_TEST_SUITE_P(EveryPlanner, Conformance, ::testing::ValuesIn(PlannerKindNames()));
 
 }  // namespace
 }  // namespace mldm::planner

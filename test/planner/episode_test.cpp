@@ -6,6 +6,9 @@
 #include "planner/planner.h"
 #include "sim/scenario.h"
 
+#include <tuple>
+#include <type_traits>
+
 namespace mldm::planner {
 namespace {
 
@@ -20,20 +23,56 @@ TEST(Episode, AWholeMldmEpisodeIsDeterministic) {
   const auto a = run(), b = run();
   EXPECT_EQ(a.first, b.first);
   EXPECT_EQ(a.second, b.second);
-  // A copy taken mid-episode continues exactly as the original.
-  Planner p(config, world, 11);
-  sim::EpisodeState s = sim::Reset(world, 11);
-  bool scanned = true;
-  while (s.time_s(world) < 30.0) scanned = sim::Step(world, s, p.Command(world, s, scanned)).scanned;
-  Planner q = p;
-  sim::EpisodeState t = s;
-  bool scanned_t = scanned;
-  for (int i = 0; i < 400; ++i) {
-    scanned = sim::Step(world, s, p.Command(world, s, scanned)).scanned;
-    scanned_t = sim::Step(world, t, q.Command(world, t, scanned_t)).scanned;
-  }
-  EXPECT_EQ(sim::Fingerprint(s), sim::Fingerprint(t));
 }
+
+static_assert(std::is_copy_constructible_v<PlannerState> && std::is_copy_assignable_v<PlannerState>,
+              "the planner's state is a value: its default copy is a snapshot");
+static_assert(std::is_copy_assignable_v<Planner>);
+
+// A snapshot saved mid-episode (the planner and the simulator state, copied), run on, then
+// restored (assigned back): the continuation is the same, tick for tick, for every kind.
+class Snapshot : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Snapshot, RestoredMidEpisodeContinuesBitForBit) {
+  const sim::World world(sim::LoadScenario("maze"), sim::SimParams{});
+  PlannerConfig config;
+  config.kind = GetParam();
+  Planner planner(config, world, 5);
+  EpisodeCursor episode{sim::Reset(world, 5)};
+  RunTicks(world, planner, episode, 40 * 20);  // 40 s
+  const Planner saved_planner = planner;
+  const EpisodeCursor saved_episode = episode;
+  const int cycles_at_save = planner.cycles();
+  // A disturbance of the graph scheduled after the snapshot must not leak into it.
+  auto run_on = [&](bool disturb) {
+    std::vector<std::uint64_t> prints;
+    std::vector<std::string> reasons;
+    for (int k = 0; k < 120; ++k) {  // 60 s in half-second pieces
+      if (disturb && k == 3) planner.DisturbGraph({.hold_s = 4.0}, episode.state.time_s(world));
+      RunTicks(world, planner, episode, episode.state.tick + 10);
+      prints.push_back(sim::Fingerprint(episode.state));
+      reasons.push_back(planner.last_decision().reason);
+    }
+    return std::make_tuple(prints, reasons, planner.cycles(), planner.switches_local_to_global(),
+                           planner.global_irm().nodes().size(), planner.map().seen_cells());
+  };
+  const auto first = run_on(false);
+  planner = saved_planner;
+  episode = saved_episode;
+  EXPECT_EQ(run_on(false), first);
+  // Disturbed, then restored again: still the undisturbed continuation (nothing the live
+  // planner did reached the snapshot through shared state).
+  planner = saved_planner;
+  episode = saved_episode;
+  run_on(true);
+  planner = saved_planner;
+  episode = saved_episode;
+  EXPECT_EQ(run_on(false), first);
+  EXPECT_EQ(saved_episode.state.tick, 40 * 20);
+  EXPECT_EQ(saved_planner.cycles(), cycles_at_save);
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryPlanner, Snapshot, ::testing::ValuesIn(PlannerKindNames()));
 
 TEST(Episode, CoverageReplayedFromTheLogEqualsTheEpisodes) {
   const sim::World world(sim::LoadScenario("subway"), sim::SimParams{});
@@ -50,7 +89,7 @@ TEST(Episode, CoverageReplayedFromTheLogEqualsTheEpisodes) {
   EXPECT_DOUBLE_EQ(sim::ReplayCoverage(world, r.log, mid.time_s).CoveredM2(), mid.covered_m2);
 }
 
-class NoFreeze : public ::testing::TestWithParam<const char*> {};
+class NoFreeze : public ::testing::TestWithParam<std::string> {};
 
 // Seeds and worlds in which earlier versions of the stack froze or paced on the spot for
 // minutes (plans to the spot the robot stood on, oscillation between far frontiers, walls
@@ -67,7 +106,7 @@ TEST_P(NoFreeze, KeepsDrivingAndCoveringInTheMaze) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(EveryPlanner, NoFreeze, ::testing::Values("mldm", "hcp", "nbv", "hfe"));
+INSTANTIATE_TEST_SUITE_P(EveryPlanner, NoFreeze, ::testing::ValuesIn(PlannerKindNames()));
 
 }  // namespace
 }  // namespace mldm::planner
