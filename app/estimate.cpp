@@ -43,9 +43,11 @@ search::EstimateConfig MakeConfig(const std::string& method, std::int64_t budget
   return c;
 }
 
+// The spec is read and checked once, with its errors, and its world built once: every worker
+// thread's system shares it.
 search::SimulationFactory FactoryOf(const search::SystemSpec& spec) {
-  search::MakeSystem(spec, "estimate");  // checks the spec once, with its errors
-  return [spec]() -> std::unique_ptr<ast::Simulation> { return search::MakeSystem(spec, "estimate"); };
+  auto factory = std::make_shared<const search::SystemFactory>(spec, "estimate");
+  return [factory]() -> std::unique_ptr<ast::Simulation> { return factory->Make(); };
 }
 
 std::string Fmt(double v) {

@@ -9,7 +9,7 @@
 #include <tbb/info.h>
 
 #include "app/mpi.h"
-#include "search/campaign.h"
+#include "search/campaign_runner.h"
 #include "search/report.h"
 #include "sim/input.h"
 

@@ -263,7 +263,8 @@ int StressCompare(const CompareArgs& a) {
     if (std::find(names.begin(), names.end(), s) == names.end()) throw sim::InputError("--solvers", "", s, "expected mcts, random or cem");
   }
   const Setup setup = MakeSetup(a);
-  std::unique_ptr<search::System> probe = search::MakeSystem(setup.spec, "stress-compare");
+  const search::SystemFactory factory(setup.spec, "stress-compare");  // one world for every search
+  std::unique_ptr<search::System> probe = factory.Make();
 
   // Checkpoints: 40 log-spaced points from 100 steps to the budget, and the table's 1000, 3000,
   // 10000, 30000, ... and the budget itself.
@@ -292,7 +293,7 @@ int StressCompare(const CompareArgs& a) {
       config.seed = seed;
       config.reset_seed = a.reset_seed;
       config.monitor = [](const ast::Stats&) { return !g_interrupted.load(std::memory_order_relaxed); };
-      std::unique_ptr<search::System> system = search::MakeSystem(setup.spec, "stress-compare");
+      std::unique_ptr<search::System> system = factory.Make();
       const ast::SolverResult r = ast::MakeSolver(a.solvers[si], config)->Solve(*system);
       if (g_interrupted.load()) {
         std::cerr << "mldm-ast: interrupted; nothing written\n";

@@ -1,16 +1,20 @@
-# Campaigns on top of ast/: the robot under stress (the bridge between planner/ and ast/), case
-# files, and (issues 5 and 6) searches and estimators.
+# On top of ast/: the robot under stress (the bridge between planner/ and ast/), case files,
+# failure-search campaigns and failure-probability estimators.
 add_library(mldm_search
   campaign.cpp
-  estimate.cpp
+  campaign_runner.cpp
   case.cpp
-  regression.cpp
+  checkpoint.cpp
   cluster.cpp
+  collector.cpp
+  estimate.cpp
   picture.cpp
+  regression.cpp
   report.cpp
-  robot_case.cpp
+  robot_spec.cpp
   robot_system.cpp
   system.cpp
+  system_factory.cpp
   walk1d_system.cpp
 )
 add_library(mldm::search ALIAS mldm_search)

@@ -1,14 +1,14 @@
 // Campaigns (docs/SEARCH.md): many independent solver runs ("trees") on one system, each with
-// its own seed split from a master seed and a fixed iteration budget, run in parallel with TBB
-// (and across processes with MPI, app/search.cpp), their failures clustered (search/cluster.h)
-// and merged in an order that does not depend on the threads. A campaign checkpoints what it
-// has done and resumes from there.
+// its own seed split from a master seed and a fixed iteration budget, their failures
+// clustered (search/cluster.h) and merged in an order that does not depend on the threads.
+// This file holds what a campaign is (its spec), one tree, and the merged state of a set of
+// trees; search/checkpoint.h keeps them in files, search/campaign_runner.h runs them in
+// parallel (and, with app/search.cpp, across MPI processes).
 #pragma once
 
 #include <atomic>
 #include <cmath>
 #include <cstdint>
-#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -21,8 +21,6 @@
 #include "search/cluster.h"
 
 namespace mldm::search {
-
-inline constexpr const char* kCheckpointFormat = "mldm-ast/search-checkpoint@1";
 
 // What a campaign's results are a function of (a checkpoint keeps it all).
 struct CampaignSpec {
@@ -101,97 +99,5 @@ struct CampaignState {
   std::int64_t ReplaySteps() const;
   std::map<std::string, std::int64_t> FailuresByKind() const;
 };
-
-// The case file written for a cluster, and which failure it holds (its tree and ordinal).
-struct WrittenCase {
-  std::string file;  // relative to the campaign directory: cases/NAME.json (CaseFileName)
-  std::int64_t tree = -1, ordinal = -1;
-  bool Holds(const Failure& f) const { return f.tree == tree && f.ordinal == ordinal; }
-};
-
-// A checkpoint: the campaign, the completed trees merged, the cases written, and the time
-// spent so far (docs/FORMATS.md).
-struct Checkpoint {
-  CampaignSpec spec;
-  CampaignState state;
-  std::map<ClusterKey, WrittenCase> cases;
-  double elapsed_s = 0.0;  // wall-clock seconds of every session so far
-  bool complete = false;   // every tree done (an hours campaign: its time was up)
-  int rank = 0, ranks = 1; // MPI: whose trees these are (tree i belongs to rank i mod ranks)
-};
-
-nlohmann::json CampaignSpecToJson(const CampaignSpec& spec);
-CampaignSpec CampaignSpecFromJson(const nlohmann::json& doc, const std::string& file);
-nlohmann::json TreeSummaryToJson(const TreeSummary& t);
-// A tree's summary and clusters (how MPI ranks send trees stopped early to rank 0).
-nlohmann::json TreeResultToJson(const TreeResult& t);
-TreeResult TreeResultFromJson(const nlohmann::json& doc, const std::string& file);
-nlohmann::json CheckpointToJson(const Checkpoint& c);
-Checkpoint CheckpointFromJson(const nlohmann::json& doc, const std::string& file);
-void WriteCheckpoint(const std::string& path, const Checkpoint& c);  // atomic
-Checkpoint ReadCheckpoint(const std::string& path);
-
-// The file names inside a campaign directory.
-std::string CheckpointPath(const std::string& dir, int rank = 0, int ranks = 1);
-// A campaign's cases are in cases/; under MPI each rank also writes the cases of its own
-// clusters, as it finds them, in cases-rank-R-of-N/ (rank 0 writes the merged cases/ at the end).
-std::string CasesFolder(int rank = 0, int ranks = 1);
-std::string CaseFileName(const ClusterKey& key, int rank = 0, int ranks = 1);  // CasesFolder/NAME.json
-std::string PictureFileName(const ClusterKey& key);  // pictures/NAME.png
-
-// The case of a cluster's representative, as `stress` would write it.
-Case ClusterCase(System& system, const CampaignSpec& spec, const Cluster& cluster);
-
-// A progress report's figures, every tree this session and before included.
-struct CampaignStatus {
-  double elapsed_s = 0.0;
-  double remaining_s = -1.0;  // estimate; < 0: unknown
-  std::int64_t iterations = 0, sim_steps = 0;
-  double iterations_per_s = 0.0, sim_steps_per_s = 0.0;  // this session
-  std::map<std::string, std::int64_t> failures_by_kind;
-  bool has_best = false;
-  double best_log_likelihood = 0.0;
-  std::int64_t trees_done = 0, trees_total = -1, trees_running = 0;
-  std::size_t clusters = 0;     // among the completed trees
-  std::size_t cases_written = 0;
-};
-
-struct RunOptions {
-  std::string out;   // the campaign directory
-  int threads = 0;   // 0: all cores
-  double checkpoint_s = 60.0;
-  double progress_s = 0.2;  // how often `progress` is called
-  int rank = 0, ranks = 1;  // MPI
-  // Whether checkpoints also write the case files of the clusters so far, in
-  // CasesFolder(rank, ranks).
-  bool write_cases = true;
-  // Polled by the coordinating thread: true stops the campaign (SIGINT, SIGTERM).
-  std::function<bool()> interrupted;
-  // Called from the coordinating thread every progress_s, and once at the end (last = true).
-  std::function<void(const CampaignStatus&, bool last)> progress;
-  // For tests: once this many trees have completed in this session, stop as if interrupted.
-  std::int64_t stop_after_trees = 0;
-};
-
-struct RunOutcome {
-  Checkpoint checkpoint;            // as last written: the completed trees
-  std::vector<TreeResult> partial;  // trees stopped early by an interruption
-  bool interrupted = false;
-  double session_s = 0.0;           // this session's wall-clock time running trees (not writing)
-  CampaignStatus status;            // the last progress report's figures
-  std::vector<std::string> not_written;  // representatives whose replay differed (not written)
-};
-
-// Runs (or, given a checkpoint, resumes) a campaign: this rank's trees not yet done, in
-// parallel, checkpointing to RunOptions::out every checkpoint_s and at the end. Case files of
-// the clusters are written before the checkpoint that lists them.
-RunOutcome RunCampaign(const CampaignSpec& spec, const RunOptions& options, const Checkpoint* resume = nullptr);
-
-// Writes the case file of every cluster whose representative differs from the one `cases`
-// says was written (updating `cases`), in parallel over `threads`; returns the failures whose
-// replay did not give the trace back (not written).
-std::vector<std::string> WriteClusterCases(const CampaignSpec& spec, const Clusters& clusters, const std::string& dir,
-                                           std::map<ClusterKey, WrittenCase>& cases, int threads, int rank = 0,
-                                           int ranks = 1);
 
 }  // namespace mldm::search

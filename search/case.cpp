@@ -8,7 +8,6 @@
 
 #include "ast/solver.h"
 #include "planner/registry.h"
-#include "search/walk1d_system.h"
 #include "sim/config.h"
 #include "sim/input.h"
 
@@ -19,31 +18,7 @@ namespace {
 // As the case file writes it: the shortest text that reads back to the same double.
 std::string Number(double v) { return nlohmann::json(v).dump(); }
 
-ast::Walk1dParams Walk1dFromJson(const nlohmann::json& configuration, const std::string& origin) {
-  ast::Walk1dParams params;
-  sim::ConfigRegistry registry;
-  ast::RegisterWalk1dParams(registry, params);
-  registry.Load(configuration, origin);
-  if (!(std::fabs(params.start) < params.threshold))  // Walk1dParams::Validate, naming the file
-    throw sim::InputError(origin, "start", Number(params.start),
-                          "must be nearer to 0 than the threshold " + Number(params.threshold));
-  return params;
-}
-
 }  // namespace
-
-nlohmann::json Walk1dConfigurationJson(const ast::Walk1dParams& params) {
-  ast::Walk1dParams copy = params;
-  sim::ConfigRegistry registry;
-  ast::RegisterWalk1dParams(registry, copy);
-  return registry.ToJson();
-}
-
-std::unique_ptr<System> MakeSystem(const SystemSpec& spec, const std::string& origin) {
-  if (spec.kind == "walk1d") return std::make_unique<Walk1dSystem>(Walk1dFromJson(spec.configuration, origin));
-  if (spec.kind == "robot") return MakeRobotSystem(spec, origin);
-  throw sim::InputError(origin, "system", "\"" + spec.kind + "\"", "expected \"robot\" or \"walk1d\"");
-}
 
 nlohmann::json CaseToJson(const Case& c) {
   nlohmann::json doc = {
@@ -100,13 +75,12 @@ Case ParseCase(const nlohmann::json& doc, const std::string& file) {
     const sim::JsonNode planner = root.At("planner");
     c.system.planner = planner.String();
     if (!planner::FindPlannerKind(c.system.planner)) planner.Fail("expected " + planner::PlannerKindList());
-    // The scenario and the configuration are checked by building what they describe.
-    ValidateRobotSpec(c.system, file);
   } else {
     for (const char* robot_only : {"scenario", "planner"})
       if (root.Has(robot_only)) root.At(robot_only).Fail("only a robot case has this field");
-    Walk1dFromJson(c.system.configuration, file + ": configuration");
   }
+  // The scenario and the configuration are checked by reading what they describe.
+  ValidateSystemSpec(c.system, file);
 
   const sim::JsonNode found = root.At("found_by");
   found.AllowOnly({"solver", "seed", "rank", "parameters"});

@@ -15,43 +15,11 @@
 #include "ast/trace.h"
 #include "ast/walk1d.h"
 #include "search/system.h"
-
-namespace mldm {
-struct Configuration;  // search/configuration.h
-}
+#include "search/system_factory.h"
 
 namespace mldm::search {
 
 inline constexpr const char* kCaseFormat = "mldm-ast/case@1";
-
-// What a system is built from.
-struct SystemSpec {
-  std::string kind = "walk1d";  // "robot" or "walk1d"
-  nlohmann::json scenario;      // robot: the scenario's source JSON (sim::ScenarioSpec::source)
-  std::string planner;          // robot: the planner (planner.kind): mldm, hcp, nbv or hfe
-  // robot: the registry JSON of mldm::Configuration (nested by dotted keys, without "format");
-  // walk1d: its parameters {"start", "threshold", "horizon", "sigma"}. Keys left out take their
-  // defaults; unknown keys and bad values are sim::InputErrors.
-  nlohmann::json configuration = nlohmann::json::object();
-};
-
-// The spec of the robot on `scenario` with `config` (its planner.kind and every parameter;
-// the solver's ast.* keys, if registered, left out: they are not the system's).
-SystemSpec RobotSpecOf(const nlohmann::json& scenario_source, const mldm::Configuration& config);
-
-// Builds the system: a Walk1dSystem, or a RobotSystem from sim::ScenarioFromSource and a
-// Configuration loaded from `spec.configuration` (with planner.kind = spec.planner). Bad
-// content is a sim::InputError naming `origin` and the field.
-std::unique_ptr<System> MakeSystem(const SystemSpec& spec, const std::string& origin);
-// The robot half of MakeSystem (search/robot_case.cpp).
-std::unique_ptr<System> MakeRobotSystem(const SystemSpec& spec, const std::string& origin);
-// Checks a robot spec's scenario and configuration as MakeRobotSystem reads them, without
-// building the system (sim::InputError naming `origin` and the field).
-void ValidateRobotSpec(const SystemSpec& spec, const std::string& origin);
-
-// The configuration JSON a SystemSpec keeps for a system built from these parameters: every
-// key, so that a case does not depend on later changes of defaults.
-nlohmann::json Walk1dConfigurationJson(const ast::Walk1dParams& params);
 
 struct Case {
   SystemSpec system;

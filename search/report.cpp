@@ -132,9 +132,10 @@ ReportFiles WriteReport(const std::string& dir, const ReportInput& in, int threa
     std::error_code ec;
     std::filesystem::create_directories(std::filesystem::path(dir) / "pictures", ec);
     if (ec) throw sim::InputError((std::filesystem::path(dir) / "pictures").string(), "", "", "cannot create the folder: " + ec.message());
+    const SystemFactory factory(in.spec.system, "search");  // one world for every picture
     auto draw = [&](std::size_t i) {
       const Cluster& c = *ranked[i];
-      std::unique_ptr<System> system = MakeSystem(in.spec.system, "search");  // fresh: drawing records
+      std::unique_ptr<System> system = factory.Make();  // fresh: drawing records
       Case cs;
       cs.system = in.spec.system;
       cs.trace = c.best.trace;

@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "search/campaign.h"
+#include "search/checkpoint.h"
 #include "search/cluster.h"
 
 namespace mldm::search {

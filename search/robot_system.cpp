@@ -99,10 +99,11 @@ struct RobotSystem::State : ast::SimState {
 };
 
 RobotSystem::RobotSystem(sim::ScenarioSpec scenario, const RobotSystemConfig& config)
-    : world_(std::make_shared<const sim::World>(std::move(scenario), config.sim)),
-      config_(config),
-      state_(std::make_unique<State>()),
-      values_(kDims, 0.0) {
+    : RobotSystem(std::make_shared<const sim::World>(std::move(scenario), config.sim), config) {}
+
+RobotSystem::RobotSystem(std::shared_ptr<const sim::World> world, const RobotSystemConfig& config)
+    : world_(std::move(world)), config_(config), state_(std::make_unique<State>()), values_(kDims, 0.0) {
+  config_.sim = world_->params();  // the world's: it was built with them
   config_.sim.Validate();
   if (!planner::FindPlannerKind(config_.planner.kind))
     throw sim::InputError("configuration", "planner.kind", config_.planner.kind, "expected " + planner::PlannerKindList());

@@ -69,7 +69,11 @@ struct RobotSystemConfig {
 
 class RobotSystem final : public System {
  public:
+  // Builds its own world from the scenario and config.sim.
   RobotSystem(sim::ScenarioSpec scenario, const RobotSystemConfig& config);
+  // On a world built once and shared, read-only, by every system of a campaign or estimate
+  // (search::SystemFactory); the world's simulator parameters replace config.sim.
+  RobotSystem(std::shared_ptr<const sim::World> world, const RobotSystemConfig& config);
   ~RobotSystem() override;
 
   std::string Kind() const override { return "robot"; }

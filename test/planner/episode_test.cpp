@@ -48,7 +48,9 @@ TEST_P(Snapshot, RestoredMidEpisodeContinuesBitForBit) {
     std::vector<std::uint64_t> prints;
     std::vector<std::string> reasons;
     for (int k = 0; k < 120; ++k) {  // 60 s in half-second pieces
-      if (disturb && k == 3) planner.DisturbGraph({.hold_s = 4.0}, episode.state.time_s(world));
+      GraphDisturbanceStep hold;
+      hold.hold_s = 4.0;
+      if (disturb && k == 3) planner.DisturbGraph(hold, episode.state.time_s(world));
       RunTicks(world, planner, episode, episode.state.tick + 10);
       prints.push_back(sim::Fingerprint(episode.state));
       reasons.push_back(planner.last_decision().reason);

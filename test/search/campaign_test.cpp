@@ -15,7 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "ast/solver.h"
-#include "search/campaign.h"
+#include "search/campaign_runner.h"
 #include "search/case.h"
 #include "search/cluster.h"
 #include "search/configuration.h"

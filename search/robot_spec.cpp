@@ -1,12 +1,9 @@
-// The robot half of search/case.h: a RobotSystem rebuilt from a scenario source and the
-// registry JSON of a Configuration.
-#include <memory>
-
-#include "search/case.h"
+// The robot half of search/system_factory.h: a robot's spec from a Configuration, and the
+// Configuration back from its spec (the registry JSON, with planner.kind = spec.planner).
 #include "search/configuration.h"
 #include "search/robot_system.h"
+#include "search/system_factory.h"
 #include "sim/input.h"
-#include "sim/scenario.h"
 
 namespace mldm::search {
 
@@ -20,8 +17,6 @@ SystemSpec RobotSpecOf(const nlohmann::json& scenario_source, const mldm::Config
   return spec;
 }
 
-namespace {
-
 RobotSystemConfig RobotConfigFromSpec(const SystemSpec& spec, const std::string& origin) {
   Configuration config;
   config.registry.Load(spec.configuration, origin + ": configuration");
@@ -33,18 +28,6 @@ RobotSystemConfig RobotConfigFromSpec(const SystemSpec& spec, const std::string&
   if (!names_kind) config.registry.Set("planner.kind=" + spec.planner);
   config.sim.Validate();
   return config.robot;
-}
-
-}  // namespace
-
-void ValidateRobotSpec(const SystemSpec& spec, const std::string& origin) {
-  RobotConfigFromSpec(spec, origin);
-  sim::ScenarioFromSource(spec.scenario, origin + ": scenario");
-}
-
-std::unique_ptr<System> MakeRobotSystem(const SystemSpec& spec, const std::string& origin) {
-  const RobotSystemConfig config = RobotConfigFromSpec(spec, origin);
-  return std::make_unique<RobotSystem>(sim::ScenarioFromSource(spec.scenario, origin + ": scenario"), config);
 }
 
 }  // namespace mldm::search
