@@ -191,7 +191,7 @@ bool InputChecked(const MpiPlace& place, Check check) {
 
 double Walk1dExactOf(const search::SystemSpec& spec) {
   const auto& c = spec.configuration;
-  return search::Walk1dExactFailureProbability(c.at("start").get<double>(), c.at("threshold").get<double>(),
+  return ast::Walk1dExactFailureProbability(c.at("start").get<double>(), c.at("threshold").get<double>(),
                                                c.at("horizon").get<int>(), c.at("sigma").get<double>());
 }
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
+#include <vector>
 #include <stdexcept>
 
 #include "sim/input.h"
@@ -55,6 +57,33 @@ void Walk1d::Restore(const SimState& state) {
   const auto* s = dynamic_cast<const State*>(&state);
   if (!s) throw std::invalid_argument("Walk1d::Restore: not a Walk1d state");
   state_ = *s;
+}
+
+double Walk1dExactFailureProbability(double start, double threshold, int horizon, double sigma, int cells_per_sigma) {
+  if (std::fabs(start) >= threshold) return 1.0;
+  const double h = sigma / cells_per_sigma;
+  const int n = static_cast<int>(std::ceil(2.0 * threshold / h));
+  const double hh = 2.0 * threshold / n;  // cells tile (-threshold, threshold) exactly
+  auto x = [&](int k) { return -threshold + (k + 0.5) * hh; };
+  auto phi = [&](double d) { return std::exp(-0.5 * d * d / (sigma * sigma)) / (sigma * std::sqrt(2.0 * std::numbers::pi)); };
+  // After the first step: the step's density itself, where the walk is still inside.
+  std::vector<double> f(static_cast<std::size_t>(n)), g(f.size());
+  for (int k = 0; k < n; ++k) f[static_cast<std::size_t>(k)] = phi(x(k) - start);
+  const int reach = std::min(n, static_cast<int>(std::ceil(9.0 * sigma / hh)));
+  std::vector<double> kernel(static_cast<std::size_t>(reach) + 1);
+  for (int d = 0; d <= reach; ++d) kernel[static_cast<std::size_t>(d)] = phi(d * hh) * hh;
+  for (int t = 2; t <= horizon; ++t) {
+    for (int k = 0; k < n; ++k) {
+      double s = 0.0;
+      const int lo = std::max(0, k - reach), hi = std::min(n - 1, k + reach);
+      for (int m = lo; m <= hi; ++m) s += f[static_cast<std::size_t>(m)] * kernel[static_cast<std::size_t>(std::abs(k - m))];
+      g[static_cast<std::size_t>(k)] = s;
+    }
+    f.swap(g);
+  }
+  double survive = 0.0;
+  for (double v : f) survive += v * hh;
+  return std::clamp(1.0 - survive, 0.0, 1.0);
 }
 
 }  // namespace mldm::ast

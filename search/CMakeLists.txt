@@ -7,12 +7,17 @@ add_library(mldm_search
   checkpoint.cpp
   cluster.cpp
   collector.cpp
+  cross_entropy.cpp
   estimate.cpp
+  estimation.cpp
+  importance_sampling.cpp
+  monte_carlo.cpp
   picture.cpp
   regression.cpp
   report.cpp
   robot_spec.cpp
   robot_system.cpp
+  splitting.cpp
   system.cpp
   system_factory.cpp
   walk1d_system.cpp

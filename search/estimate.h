@@ -116,10 +116,4 @@ struct BinomialInterval {
 };
 BinomialInterval ClopperPearson(std::int64_t k, std::int64_t n, double level = 0.95);
 
-// P(|x_t| >= threshold for some t <= horizon) for walk1d, x_0 = start, steps N(0, sigma^2), by
-// propagating the density of the walk not yet absorbed on a grid of `cells_per_sigma` cells per
-// sigma (midpoint-rule convolution). Independent of the simulator: the reference the
-// estimators are checked against.
-double Walk1dExactFailureProbability(double start, double threshold, int horizon, double sigma, int cells_per_sigma = 200);
-
 }  // namespace mldm::search

@@ -93,10 +93,10 @@ TEST(Estimate, ClopperPearsonMatchesKnownIntervals) {
 }
 
 TEST(Estimate, TheExactWalkProbabilitiesAreThePublishedOnes) {
-  EXPECT_NEAR(Walk1dExactFailureProbability(0, 10, 30, 1, 50), 0.10874, 2e-5);
-  EXPECT_NEAR(Walk1dExactFailureProbability(0, 20, 30, 1, 50) / 3.659e-4, 1.0, 3e-4);
+  EXPECT_NEAR(ast::Walk1dExactFailureProbability(0, 10, 30, 1, 50), 0.10874, 2e-5);
+  EXPECT_NEAR(ast::Walk1dExactFailureProbability(0, 20, 30, 1, 50) / 3.659e-4, 1.0, 3e-4);
   // A single step is the normal tail, twice.
-  EXPECT_NEAR(Walk1dExactFailureProbability(0, 2, 1, 1, 50), 2 * (1 - sim::NormalCdf(2)), 1e-5);  // midpoint rule
+  EXPECT_NEAR(ast::Walk1dExactFailureProbability(0, 2, 1, 1, 50), 2 * (1 - sim::NormalCdf(2)), 1e-5);  // midpoint rule
 }
 
 TEST(Estimate, ImportanceSamplingWeighsAGaussianTailExactly) {
@@ -127,7 +127,7 @@ TEST(Estimate, MonteCarloOnTheWalkCoversTheExactValue) {
 }
 
 TEST(Estimate, SplittingOnTheWalkIsWithinItsOwnVariance) {
-  const double exact = Walk1dExactFailureProbability(0, 15, 30, 1, 50);
+  const double exact = ast::Walk1dExactFailureProbability(0, 15, 30, 1, 50);
   const Estimate e = EstimateFailureProbability(Walk(15), Config("ams", 300000));
   EXPECT_GT(e.episodes, 10);
   EXPECT_LT(e.rel_error, 0.1);

@@ -1,0 +1,200 @@
+// How the estimators run their work (search/estimate.h): batches of indexed episodes or
+// splitting runs on this process's TBB threads, each worker with its own simulation reset once,
+// and, with Processes (MPI ranks), each batch spread over the processes, whose results travel
+// as bytes (a wire format of their own: the same machine type on every process) so that every
+// process gets all of them. A batch's results, and so an estimate, do not depend on the
+// threads or processes. Internal to the estimators: namespace estimation.
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "search/estimate.h"
+
+namespace mldm::search::estimation {
+
+// One simulation per worker thread, reset once; episodes start from its snapshot.
+class Workers {
+ public:
+  Workers(const SimulationFactory& factory, std::uint64_t reset_seed)
+      : local_([&factory, reset_seed] {
+          Worker w;
+          w.sim = factory();
+          w.sim->Reset(reset_seed);
+          w.root = w.sim->Save();
+          return w;
+        }) {}
+  struct Worker {
+    std::unique_ptr<ast::Simulation> sim;
+    std::shared_ptr<const ast::SimState> root;
+  };
+  Worker& Local() { return local_.local(); }
+
+ private:
+  tbb::enumerable_thread_specific<Worker> local_;
+};
+
+inline bool Cancelled(const EstimateHooks& h) { return h.cancel && h.cancel->load(std::memory_order_relaxed); }
+
+// Results as bytes, to send between processes (the same machine type on every one: memcpy).
+class Bytes {
+ public:
+  template <typename T>
+  void Put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out_.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  void Put(const std::vector<double>& v) {
+    Put<std::uint64_t>(v.size());
+    out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+  }
+  void PutText(const std::string& t) {
+    Put<std::uint64_t>(t.size());
+    out_ += t;
+  }
+  const std::string& str() const { return out_; }
+
+ private:
+  std::string out_;
+};
+
+class Reader {
+ public:
+  explicit Reader(const std::string& s) : s_(&s) {}
+  template <typename T>
+  T Get() {
+    static_assert(std::is_trivially_copyable_v<T>);
+    T v;
+    Take(&v, sizeof v);
+    return v;
+  }
+  std::string GetText() {
+    const std::uint64_t n = Get<std::uint64_t>();
+    if (n > s_->size() - pos_) throw std::runtime_error("estimate: a process sent a truncated result");
+    std::string t = s_->substr(pos_, static_cast<std::size_t>(n));
+    pos_ += static_cast<std::size_t>(n);
+    return t;
+  }
+  std::vector<double> GetVector() {
+    const std::uint64_t n = Get<std::uint64_t>();
+    if (n > (s_->size() - pos_) / sizeof(double)) throw std::runtime_error("estimate: a process sent a truncated result");
+    std::vector<double> v(static_cast<std::size_t>(n));
+    Take(v.data(), v.size() * sizeof(double));
+    return v;
+  }
+
+ private:
+  void Take(void* to, std::size_t n) {
+    if (n > s_->size() - pos_) throw std::runtime_error("estimate: a process sent a truncated result");
+    if (n > 0) std::memcpy(to, s_->data() + pos_, n);
+    pos_ += n;
+  }
+  const std::string* s_;
+  std::size_t pos_ = 0;
+};
+
+// Runs batches of indexed work (episodes, splitting runs) on this process's threads and, with
+// Processes, spreads each batch over the processes and gives every one all the results. The
+// results of a batch, and so the estimate, do not depend on threads or processes.
+class Runner {
+ public:
+  Runner(tbb::task_arena& arena, const EstimateHooks& hooks, std::int64_t budget)
+      : arena_(arena), hooks_(hooks), budget_(budget) {
+    concurrency_ = arena.max_concurrency();
+    if (Spread()) {
+      // Every process must make the same batches: they agree on the sum of their threads.
+      concurrency_ = 0;
+      for (const std::string& n : hooks_.processes->all_gather(std::to_string(arena.max_concurrency())))
+        concurrency_ += std::stoi(n);
+    }
+  }
+  int Concurrency() const { return concurrency_; }
+  bool stopped() const { return stopped_; }
+  const EstimateHooks& hooks() const { return hooks_; }
+
+  // out[j] = run(first + j) for j < n, each process running the j with j mod size = its rank.
+  // False (and nothing in `out`) when the batch was cancelled on any process: the estimate
+  // stops there. An error on any process is thrown on every one, after the exchange (so that
+  // none waits for the others for ever).
+  template <typename T, typename Run, typename Encode, typename Decode>
+  bool Map(std::int64_t first, std::int64_t n, Run run, Encode encode, Decode decode, std::vector<T>& out) {
+    const int rank = Spread() ? hooks_.processes->rank : 0, size = Spread() ? hooks_.processes->size : 1;
+    std::vector<std::int64_t> mine;
+    for (std::int64_t j = rank; j < n; j += size) mine.push_back(j);
+    std::vector<T> got(mine.size());
+    std::string error;
+    try {
+      if (!stopped_ && !Cancelled(hooks_))
+        arena_.execute([&] {
+          tbb::parallel_for(std::size_t{0}, mine.size(), [&](std::size_t k) {
+            if (!Cancelled(hooks_)) got[k] = run(first + mine[k]);
+          });
+        });
+    } catch (const std::exception& e) {
+      if (!Spread()) throw;
+      error = e.what();
+    }
+    const bool complete = !stopped_ && !Cancelled(hooks_);
+    out.clear();
+    if (!Spread()) {
+      if (complete) out = std::move(got);
+      else stopped_ = true;
+      return complete;
+    }
+    // Each process's status first: 0 cancelled, 1 done (its results follow), 2 failed (the
+    // error follows).
+    Bytes b;
+    b.Put<std::uint8_t>(!error.empty() ? 2 : complete ? 1 : 0);
+    if (!error.empty()) b.PutText(error);
+    else if (complete)
+      for (const T& g : got) encode(b, g);
+    const std::vector<std::string> all = hooks_.processes->all_gather(b.str());
+    std::vector<Reader> readers;
+    for (std::size_t r = 0; r < all.size(); ++r) {
+      readers.emplace_back(all[r]);
+      const std::uint8_t status = readers.back().Get<std::uint8_t>();
+      if (status == 2) throw std::runtime_error("process " + std::to_string(r) + ": " + readers.back().GetText());
+      if (status == 0) stopped_ = true;
+    }
+    if (stopped_) return false;
+    out.resize(static_cast<std::size_t>(n));
+    for (std::int64_t j = 0; j < n; ++j) out[static_cast<std::size_t>(j)] = decode(readers[static_cast<std::size_t>(j % size)]);
+    return true;
+  }
+
+  // Rank 0's `value` on every process (encode it, decode it back): what a process computed from
+  // the shared results, when the processes' arithmetic may differ in the last bits (other
+  // machines, another libm) and what follows must not.
+  template <typename T, typename Encode, typename Decode>
+  T RankZeros(const T& value, Encode encode, Decode decode) {
+    if (!Spread()) return value;
+    Bytes b;
+    if (hooks_.processes->rank == 0) encode(b, value);
+    const std::vector<std::string> all = hooks_.processes->all_gather(b.str());
+    Reader r(all.front());
+    return decode(r);
+  }
+
+  void Report(const std::string& stage, std::int64_t sim_steps, std::int64_t episodes, std::int64_t failures) const {
+    if (hooks_.progress) hooks_.progress({stage, sim_steps, budget_, episodes, failures});
+  }
+
+ private:
+  bool Spread() const { return hooks_.processes && hooks_.processes->size > 1; }
+  tbb::task_arena& arena_;
+  const EstimateHooks& hooks_;
+  std::int64_t budget_;
+  int concurrency_ = 1;
+  bool stopped_ = false;
+};
+
+}  // namespace mldm::search::estimation
