@@ -17,7 +17,10 @@ add_library(mldm_sim
   coverage.cpp
   episode.cpp
   episode_log.cpp
-  generators.cpp
+  contours.cpp
+  generate_cave.cpp
+  generate_maze.cpp
+  generate_subway.cpp
   geometry.cpp
   params.cpp
   ray_grid.cpp
