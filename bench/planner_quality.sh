@@ -7,7 +7,9 @@ cd "$(dirname "$0")/.."
 build=build
 if [ $# -gt 0 ] && [ -d "$1" ]; then build=$1; shift; fi
 bin=$build/app/mldm-ast
-for planner in mldm hcp nbv hfe; do
+# Every registered planner kind (planner/registry.h), as planner.kind's choices list them.
+planners=$("$bin" config --markdown | awk -F'|' '/`planner.kind`/ {print $4}' | tr -d ' ' | tr ',' ' ')
+for planner in $planners; do
   total=0
   line="$planner:"
   for seed in 1 2 3 4 5 6 7 8; do

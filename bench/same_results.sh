@@ -17,7 +17,9 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 
 jobs=()
-for planner in mldm hcp nbv hfe; do
+# Every registered planner kind (planner/registry.h), as planner.kind's choices list them.
+planners=$("$bin" config --markdown | awk -F'|' '/`planner.kind`/ {print $4}' | tr -d ' ' | tr ',' ' ')
+for planner in $planners; do
   for scenario in subway maze cave; do
     for seed in 1 2 3; do
       jobs+=("$planner $scenario $seed")
