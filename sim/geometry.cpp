@@ -124,26 +124,6 @@ double BoxCircleDistance(const OrientedBox& box, const Circle& c) {
   return std::fmax(PointBoxLocal(ToBoxFrame(box, c.center), box.half_length, box.half_width) - c.radius, 0.0);
 }
 
-bool SegmentMeetsBox(Vec2 a, Vec2 b, Vec2 lo, Vec2 hi) {
-  if (std::isnan(a.x) || std::isnan(a.y) || std::isnan(b.x) || std::isnan(b.y)) return false;
-  // Liang-Barsky: the part of a + t (b - a), t in [0, 1], inside each of the four half planes.
-  double t0 = 0.0, t1 = 1.0;
-  const Vec2 d = b - a;
-  const double p[4] = {-d.x, d.x, -d.y, d.y};
-  const double q[4] = {a.x - lo.x, hi.x - a.x, a.y - lo.y, hi.y - a.y};
-  for (int i = 0; i < 4; ++i) {
-    if (p[i] == 0.0) {
-      if (q[i] < 0.0) return false;  // parallel to this side and outside it
-    } else {
-      const double r = q[i] / p[i];
-      if (p[i] < 0.0) t0 = std::fmax(t0, r);
-      else t1 = std::fmin(t1, r);
-      if (t0 > t1) return false;
-    }
-  }
-  return true;
-}
-
 double PointAabbDistance(Vec2 p, Vec2 lo, Vec2 hi) {
   const double dx = std::fmax(std::fmax(lo.x - p.x, p.x - hi.x), 0.0);
   const double dy = std::fmax(std::fmax(lo.y - p.y, p.y - hi.y), 0.0);

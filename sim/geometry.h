@@ -94,7 +94,26 @@ double BoxCircleDistance(const OrientedBox& box, const Circle& c);
 // Whether the segment a->b meets the axis-aligned box [lo, hi] (touching counts); a segment
 // with a NaN coordinate meets no box. The one segment-box clipping: the LiDAR grid's cells
 // and the footprint's contact test both use it.
-bool SegmentMeetsBox(Vec2 a, Vec2 b, Vec2 lo, Vec2 hi);
+inline bool SegmentMeetsBox(Vec2 a, Vec2 b, Vec2 lo, Vec2 hi) {
+  // Liang-Barsky: the part of a + t (b - a), t in [0, 1], inside each of the four half planes.
+  // The maxima and minima keep a NaN ratio (a NaN coordinate), so that the last test fails.
+  double t0 = 0.0, t1 = 1.0;
+  const Vec2 d = b - a;
+  const double p[4] = {-d.x, d.x, -d.y, d.y};
+  const double q[4] = {a.x - lo.x, hi.x - a.x, a.y - lo.y, hi.y - a.y};
+  for (int i = 0; i < 4; ++i) {
+    if (p[i] == 0.0) {
+      if (q[i] < 0.0) return false;  // parallel to this side and outside it
+    } else {
+      const double r = q[i] / p[i];
+      if (p[i] < 0.0) t0 = r <= t0 ? t0 : r;
+      else t1 = r >= t1 ? t1 : r;
+      if (t0 > t1) return false;
+    }
+  }
+  return t0 <= t1;
+}
+
 // Distance from a point to an axis-aligned square [lo, hi].
 double PointAabbDistance(Vec2 p, Vec2 lo, Vec2 hi);
 
