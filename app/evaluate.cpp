@@ -1,9 +1,9 @@
 #include "app/evaluate.h"
 
 #include <algorithm>
-#include <cctype>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -14,9 +14,10 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
-#include "search/configuration.h"
 #include "planner/episode_runner.h"
 #include "planner/planner.h"
+#include "planner/stillness.h"
+#include "search/configuration.h"
 #include "sim/chart.h"
 #include "sim/episode.h"
 #include "sim/input.h"
@@ -30,11 +31,16 @@ namespace {
 std::atomic<bool> g_interrupted{false};
 extern "C" void OnInterrupt(int) { g_interrupted.store(true); }
 
+// A freeze: standing still, with frontiers left, longer than this (docs/PLANNER.md, "Robustness").
+constexpr double kFreezeS = 60.0;
+
 struct EpisodeResult {
   bool done = false;
   double covered_m2 = 0.0, rate = 0.0, distance_m = 0.0, wall_s = 0.0;
   int local_to_global = 0, global_to_local = 0, collisions = 0, hazards = 0;
+  double longest_still_s = 0.0;
   std::vector<double> curve;  // covered m2 at 0, sample_s, 2 sample_s, ...
+  double SwitchesPerMinute(double minutes) const { return (local_to_global + global_to_local) / minutes; }
 };
 
 EpisodeResult RunOne(const sim::World& world, const planner::PlannerConfig& config, std::uint64_t seed, double minutes,
@@ -42,6 +48,7 @@ EpisodeResult RunOne(const sim::World& world, const planner::PlannerConfig& conf
   EpisodeResult out;
   const auto t0 = std::chrono::steady_clock::now();
   planner::Planner stack(config, world, seed);
+  planner::StillnessMonitor still(stack);
   planner::EpisodeCursor episode{sim::Reset(world, seed)};
   const sim::EpisodeState& s = episode.state;
   const auto ticks = static_cast<std::int64_t>(std::llround(minutes * 60.0 * world.params().tick_hz));
@@ -52,7 +59,7 @@ EpisodeResult RunOne(const sim::World& world, const planner::PlannerConfig& conf
   for (std::int64_t t = 0; t < ticks;) {
     if (g_interrupted.load(std::memory_order_relaxed)) return out;  // not done: left out of the table
     const std::int64_t next = std::min(ticks, (t / every + 1) * every);
-    if (s.alive) planner::RunTicks(world, stack, episode, next);
+    if (s.alive) planner::RunTicks(world, stack, episode, next, false, &still);
     t = next;
     if (t % every == 0) out.curve.push_back(s.coverage.CoveredM2());
   }
@@ -62,6 +69,7 @@ EpisodeResult RunOne(const sim::World& world, const planner::PlannerConfig& conf
   out.distance_m = s.distance_m;
   out.local_to_global = stack.switches_local_to_global();
   out.global_to_local = stack.switches_global_to_local();
+  out.longest_still_s = still.longest_s();
   for (const auto& e : s.events) (e.kind == sim::EventKind::kCollision ? out.collisions : out.hazards) += 1;
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
@@ -73,6 +81,31 @@ std::string Cell(const sim::Interval& i, int decimals) {
   return buf;
 }
 
+std::string Number(double v, int decimals) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+nlohmann::json IntervalJson(const sim::Interval& i) { return {{"mean", i.mean}, {"lo", i.lo}, {"hi", i.hi}}; }
+
+// A mean interval of a quantity that cannot be negative.
+sim::Interval NonNegative(const std::vector<double>& values) {
+  sim::Interval i = sim::MeanInterval(values);
+  i.lo = std::max(i.lo, 0.0);
+  return i;
+}
+
+double StdDev(const std::vector<double>& v) {
+  if (v.size() < 2) return 0.0;
+  double m = 0.0, s = 0.0;
+  for (double x : v) m += x / static_cast<double>(v.size());
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size() - 1));
+}
+
+bool IsFamily(const std::string& name) { return name == "subway" || name == "maze" || name == "cave"; }
+
 }  // namespace
 
 int Evaluate(const EvaluateArgs& a) {
@@ -80,15 +113,29 @@ int Evaluate(const EvaluateArgs& a) {
   if (!(a.minutes > 0.0) || a.minutes > 24 * 60) throw sim::InputError("--minutes", "", std::to_string(a.minutes), "must be in (0, 1440]");
   if (!(a.sample_s > 0.0)) throw sim::InputError("--sample", "", std::to_string(a.sample_s), "must be positive");
   if (a.seeds.empty()) throw sim::InputError("--seeds", "", "", "give at least one seed");
+  if (a.layouts < 1 || a.layouts > 1000) throw sim::InputError("--layouts", "", std::to_string(a.layouts), "must be in [1, 1000]");
+  for (const auto& p : a.planners)
+    if (!planner::FindPlannerKind(p)) throw sim::InputError("--planners", "", p, "expected " + planner::PlannerKindList());
+  if (a.layouts > 1)
+    for (const auto& name : a.scenarios)
+      if (!IsFamily(name))
+        throw sim::InputError("--scenarios", "", name, "--layouts takes the generated families by name: subway, maze, cave");
   Configuration config;
   config.Load(a.config, a.sets);
-  std::vector<std::unique_ptr<const sim::World>> worlds;
-  for (const auto& name : a.scenarios) worlds.push_back(std::make_unique<const sim::World>(sim::LoadScenario(name), config.sim));
+  // The worlds: each scenario as given, or layouts 1..N of a family (its generator seeds;
+  // layout 1 is the family's default world).
+  const std::size_t layouts = static_cast<std::size_t>(a.layouts);
+  std::vector<std::vector<std::unique_ptr<const sim::World>>> worlds(a.scenarios.size());
+  for (std::size_t si = 0; si < a.scenarios.size(); ++si)
+    for (std::size_t li = 0; li < layouts; ++li) {
+      const std::string name = layouts > 1 ? a.scenarios[si] + ":" + std::to_string(li + 1) : a.scenarios[si];
+      worlds[si].push_back(std::make_unique<const sim::World>(sim::LoadScenario(name), config.sim));
+    }
   // Each scenario's label in the table and file names: its name (a path's scenario is named in
   // the file), made file-safe and unique.
   std::vector<std::string> label;
-  for (std::size_t i = 0; i < worlds.size(); ++i) {
-    std::string l = worlds[i]->scenario().name;
+  for (std::size_t i = 0; i < a.scenarios.size(); ++i) {
+    std::string l = worlds[i].front()->scenario().name;
     if (const auto colon = a.scenarios[i].find(':'); colon != std::string::npos && a.scenarios[i].find('/') == std::string::npos)
       l += "-" + a.scenarios[i].substr(colon + 1);
     l = sim::FileSafe(std::move(l));
@@ -96,20 +143,19 @@ int Evaluate(const EvaluateArgs& a) {
     while (std::find(label.begin(), label.end(), l) != label.end()) l += "_" + std::to_string(i);
     label.push_back(l);
   }
-  for (const auto& p : a.planners)
-    if (!planner::FindPlannerKind(p)) throw sim::InputError("--planners", "", p, "expected " + planner::PlannerKindList());
   std::error_code ec;
   std::filesystem::create_directories(a.out, ec);
   if (ec) throw sim::InputError(a.out, "--out", a.out, "cannot create the directory: " + ec.message());
 
   struct Job {
-    std::size_t scenario, planner;
+    std::size_t scenario, layout, planner;
     std::uint64_t seed;
   };
   std::vector<Job> jobs;
   for (std::size_t si = 0; si < a.scenarios.size(); ++si)
-    for (std::size_t pi = 0; pi < a.planners.size(); ++pi)
-      for (std::uint64_t seed : a.seeds) jobs.push_back({si, pi, seed});
+    for (std::size_t li = 0; li < layouts; ++li)
+      for (std::size_t pi = 0; pi < a.planners.size(); ++pi)
+        for (std::uint64_t seed : a.seeds) jobs.push_back({si, li, pi, seed});
   std::vector<EpisodeResult> results(jobs.size());
 
   g_interrupted = false;
@@ -127,14 +173,15 @@ int Evaluate(const EvaluateArgs& a) {
       const Job& j = jobs[i];
       planner::PlannerConfig pc = config.planner;
       pc.kind = a.planners[j.planner];
-      results[i] = RunOne(*worlds[j.scenario], pc, j.seed, a.minutes, a.sample_s);
+      results[i] = RunOne(*worlds[j.scenario][j.layout], pc, j.seed, a.minutes, a.sample_s);
       if (!results[i].done) return;
       const int n = ++finished;
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const std::string layout = layouts > 1 ? " layout " + std::to_string(j.layout + 1) : "";
       std::lock_guard<std::mutex> lock(print);
-      std::fprintf(stderr, "[%d/%zu, %.0f s, about %.0f s left] %s %s seed %llu: %.0f m2\n", n, jobs.size(), elapsed,
+      std::fprintf(stderr, "[%d/%zu, %.0f s, about %.0f s left] %s%s %s seed %llu: %.0f m2\n", n, jobs.size(), elapsed,
                    elapsed / n * static_cast<double>(jobs.size() - static_cast<std::size_t>(n)),
-                   label[j.scenario].c_str(), a.planners[j.planner].c_str(),
+                   label[j.scenario].c_str(), layout.c_str(), a.planners[j.planner].c_str(),
                    static_cast<unsigned long long>(j.seed), results[i].covered_m2);
     });
   }
@@ -144,51 +191,109 @@ int Evaluate(const EvaluateArgs& a) {
 
   // The episodes, the table and the charts, from whatever finished.
   nlohmann::json doc = {{"format", "mldm-ast/evaluation@1"}, {"minutes", a.minutes}, {"sample_s", a.sample_s},
-                        {"complete", !interrupted}, {"episodes", nlohmann::json::array()}, {"summary", nlohmann::json::array()}};
+                        {"layouts", a.layouts}, {"complete", !interrupted}, {"episodes", nlohmann::json::array()},
+                        {"summary", nlohmann::json::array()}, {"per_layout", nlohmann::json::array()}};
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const EpisodeResult& r = results[i];
     if (!r.done) continue;
-    doc["episodes"].push_back({{"scenario", label[jobs[i].scenario]}, {"planner", a.planners[jobs[i].planner]},
-                               {"seed", jobs[i].seed}, {"covered_m2", r.covered_m2}, {"rate_m2_per_min", r.rate},
-                               {"distance_m", r.distance_m}, {"collisions", r.collisions}, {"hazards", r.hazards},
+    doc["episodes"].push_back({{"scenario", label[jobs[i].scenario]}, {"layout", jobs[i].layout + 1},
+                               {"planner", a.planners[jobs[i].planner]}, {"seed", jobs[i].seed},
+                               {"covered_m2", r.covered_m2}, {"rate_m2_per_min", r.rate}, {"distance_m", r.distance_m},
+                               {"collisions", r.collisions}, {"hazards", r.hazards},
                                {"switches", {{"local_to_global", r.local_to_global}, {"global_to_local", r.global_to_local}}},
-                               {"wall_seconds", r.wall_s}, {"coverage_curve_m2", r.curve}});
+                               {"longest_still_s", r.longest_still_s}, {"wall_seconds", r.wall_s},
+                               {"coverage_curve_m2", r.curve}});
   }
-  std::string table = "| scenario | planner | episodes | rate (m2/min) | " + std::to_string(static_cast<int>(a.minutes)) +
-                      "-min coverage (m2) | collisions per episode |\n|---|---|---|---|---|---|\n";
+  const std::string minutes_text = std::to_string(static_cast<int>(a.minutes));
+  const std::string over = layouts > 1 ? "layout means" : "episodes";
+  std::string table = "| scenario | planner | episodes | rate (m2/min) | " + minutes_text +
+                      "-min coverage (m2) | switches per min | frozen | collisions per episode |\n"
+                      "|---|---|---|---|---|---|---|---|\n";
+  std::string spread = "| scenario | planner | layouts | coverage of the layouts: lowest, highest (m2) | sd across layouts (m2) | "
+                       "sd within a layout (m2) |\n|---|---|---|---|---|---|\n";
   std::vector<std::string> charts;
   std::vector<sim::LineChart> pending;
   for (std::size_t si = 0; si < a.scenarios.size(); ++si) {
     sim::LineChart chart;
-    chart.title = label[si] + ": covered area, mean and 95% interval over " + std::to_string(a.seeds.size()) + " seeds";
+    chart.title = label[si] + ": covered area, mean and 95% interval over " +
+                  (layouts > 1 ? std::to_string(layouts) + " layouts (" + std::to_string(a.seeds.size()) + " seeds each)"
+                               : std::to_string(a.seeds.size()) + " seeds");
     chart.x_label = "time (min)";
     chart.y_label = "covered area (m2)";
     for (std::size_t pi = 0; pi < a.planners.size(); ++pi) {
-      std::vector<double> rates, covers, collisions;
+      // By layout: each layout's finished episodes.
+      std::vector<std::vector<const EpisodeResult*>> by_layout(layouts);
       std::vector<const EpisodeResult*> done;
       for (std::size_t i = 0; i < jobs.size(); ++i)
-        if (jobs[i].scenario == si && jobs[i].planner == pi && results[i].done) done.push_back(&results[i]);
-      for (const auto* r : done) {
-        rates.push_back(r->rate);
-        covers.push_back(r->covered_m2);
-        collisions.push_back(r->collisions);
-      }
+        if (jobs[i].scenario == si && jobs[i].planner == pi && results[i].done) {
+          by_layout[jobs[i].layout].push_back(&results[i]);
+          done.push_back(&results[i]);
+        }
       if (done.empty()) continue;
-      auto ri = sim::MeanInterval(rates), ci = sim::MeanInterval(covers), ki = sim::MeanInterval(collisions);
-      for (auto* iv : {&ri, &ci, &ki}) iv->lo = std::max(iv->lo, 0.0);  // none of these can be negative
+      // The units the intervals are over: episodes, or (with layouts) the layouts' means.
+      std::vector<std::vector<const EpisodeResult*>> units;
+      if (layouts > 1) {
+        for (const auto& l : by_layout)
+          if (!l.empty()) units.push_back(l);
+      } else {
+        for (const auto* r : done) units.push_back({r});
+      }
+      auto mean_of = [](const std::vector<const EpisodeResult*>& rs, auto field) {
+        double s = 0.0;
+        for (const auto* r : rs) s += field(*r);
+        return s / static_cast<double>(rs.size());
+      };
+      std::vector<double> rates, covers, collisions, switches;
+      int frozen = 0;
+      for (const auto& u : units) {
+        rates.push_back(mean_of(u, [](const EpisodeResult& r) { return r.rate; }));
+        covers.push_back(mean_of(u, [](const EpisodeResult& r) { return r.covered_m2; }));
+        collisions.push_back(mean_of(u, [](const EpisodeResult& r) { return static_cast<double>(r.collisions); }));
+        switches.push_back(mean_of(u, [&](const EpisodeResult& r) { return r.SwitchesPerMinute(a.minutes); }));
+      }
+      for (const auto* r : done) frozen += r->longest_still_s > kFreezeS ? 1 : 0;
+      const sim::Interval ri = NonNegative(rates), ci = NonNegative(covers), ki = NonNegative(collisions),
+                          wi = NonNegative(switches);
       table += "| " + label[si] + " | " + a.planners[pi] + " | " + std::to_string(done.size()) + " | " + Cell(ri, 1) +
-               " | " + Cell(ci, 0) + " | " + Cell(ki, 1) + " |\n";
-      doc["summary"].push_back({{"scenario", label[si]}, {"planner", a.planners[pi]}, {"episodes", done.size()},
-                                {"rate_m2_per_min", {{"mean", ri.mean}, {"lo", ri.lo}, {"hi", ri.hi}}},
-                                {"covered_m2", {{"mean", ci.mean}, {"lo", ci.lo}, {"hi", ci.hi}}}});
+               " | " + Cell(ci, 0) + " | " + Cell(wi, 2) + " | " + std::to_string(frozen) + " | " + Cell(ki, 1) + " |\n";
+      nlohmann::json summary = {{"scenario", label[si]}, {"planner", a.planners[pi]}, {"episodes", done.size()},
+                                {"interval_over", over}, {"rate_m2_per_min", IntervalJson(ri)},
+                                {"covered_m2", IntervalJson(ci)}, {"switches_per_min", IntervalJson(wi)},
+                                {"collisions_per_episode", IntervalJson(ki)}, {"frozen_episodes", frozen}};
+      if (layouts > 1) {
+        // How much the layout matters against how much the noise does.
+        std::vector<double> within;
+        for (std::size_t li = 0; li < layouts; ++li) {
+          std::vector<double> c;
+          for (const auto* r : by_layout[li]) c.push_back(r->covered_m2);
+          if (c.size() > 1) within.push_back(StdDev(c));
+          if (!c.empty())
+            doc["per_layout"].push_back({{"scenario", label[si]}, {"layout", li + 1}, {"planner", a.planners[pi]},
+                                         {"episodes", c.size()}, {"covered_m2", IntervalJson(NonNegative(c))}});
+        }
+        const double across = StdDev(covers);
+        double within_mean = 0.0;
+        for (double w : within) within_mean += w / static_cast<double>(within.size());
+        const auto [lo, hi] = std::minmax_element(covers.begin(), covers.end());
+        spread += "| " + label[si] + " | " + a.planners[pi] + " | " + std::to_string(units.size()) + " | " +
+                  Number(*lo, 0) + ", " + Number(*hi, 0) + " | " + Number(across, 0) + " | " +
+                  (within.empty() ? "" : Number(within_mean, 0)) + " |\n";
+        summary["covered_m2_across_layouts"] = {{"sd", across}, {"lowest", *lo}, {"highest", *hi}};
+        if (!within.empty()) summary["covered_m2_within_layout_sd"] = within_mean;
+      }
+      doc["summary"].push_back(summary);
+      // The coverage curve: the mean over the units at every sample, with its interval.
       sim::ChartSeries series;
       series.name = a.planners[pi];
       const std::size_t points = done.front()->curve.size();
       for (std::size_t k = 0; k < points; ++k) {
         std::vector<double> at;
-        for (const auto* r : done) at.push_back(r->curve[k]);
-        auto iv = sim::MeanInterval(at);
-        iv.lo = std::max(iv.lo, 0.0);
+        for (const auto& u : units) {
+          double s = 0.0;
+          for (const auto* r : u) s += r->curve[k];
+          at.push_back(s / static_cast<double>(u.size()));
+        }
+        const sim::Interval iv = NonNegative(at);
         series.x.push_back(static_cast<double>(k) * a.sample_s / 60.0);
         series.y.push_back(iv.mean);
         series.lo.push_back(iv.lo);
@@ -199,6 +304,12 @@ int Evaluate(const EvaluateArgs& a) {
     if (chart.series.empty()) continue;
     charts.push_back((std::filesystem::path(a.out) / ("coverage-" + label[si] + ".png")).string());
     pending.push_back(std::move(chart));
+  }
+  if (layouts > 1) {
+    table += "\nIntervals over the " + std::to_string(layouts) + " layouts' means (each over " + std::to_string(a.seeds.size()) +
+             " seeds); frozen: episodes standing still over " + Number(kFreezeS, 0) + " s with frontiers left.\n\n" + spread;
+  } else {
+    table += "\nfrozen: episodes standing still over " + Number(kFreezeS, 0) + " s with frontiers left.\n";
   }
   const std::string table_path = (std::filesystem::path(a.out) / "table.md").string();
   const std::string json_path = (std::filesystem::path(a.out) / "evaluation.json").string();

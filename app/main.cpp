@@ -19,6 +19,7 @@
 #include "planner/episode_runner.h"
 #include "planner/planner.h"
 #include "planner/registry.h"
+#include "planner/stillness.h"
 #include "sim/config.h"
 #include "sim/episode_log.h"
 #include "sim/input.h"
@@ -83,8 +84,11 @@ int Explore(const ExploreArgs& a) {
     controller = std::move(p);
   }
 
+  std::optional<planner::StillnessMonitor> still;
+  if (stack) still.emplace(*stack);
   const auto t0 = std::chrono::steady_clock::now();
-  planner::EpisodeRun run = planner::RunEpisode(world, *controller, a.seed, a.minutes * 60.0, !a.log.empty());
+  planner::EpisodeRun run = planner::RunEpisode(world, *controller, a.seed, a.minutes * 60.0, !a.log.empty(),
+                                                still ? &*still : nullptr);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json summary = planner::EpisodeSummary(world, run.final_state);
   summary["planner"] = controller->name();
@@ -92,6 +96,9 @@ int Explore(const ExploreArgs& a) {
     summary["switches"] = {{"local_to_global", stack->switches_local_to_global()},
                            {"global_to_local", stack->switches_global_to_local()}};
     summary["cycles"] = stack->cycles();
+    // The longest stretch standing within 0.3 m of one spot with frontiers left (a freeze: > 60 s).
+    summary["longest_still"] = {{"seconds", still->longest_s()}, {"from_s", still->longest_from_s()},
+                                {"x", still->longest_at().x}, {"y", still->longest_at().y}};
   }
   summary["wall_seconds"] = wall;
   summary["real_time_factor"] = wall > 0 ? summary["sim_seconds"].get<double>() / wall : 0.0;
@@ -111,6 +118,9 @@ int Explore(const ExploreArgs& a) {
     std::printf("events: %zu", s.events.size());
     for (const auto& e : s.events) std::printf("  [%s at %.1f s, (%.1f, %.1f)]", sim::EventName(e.kind), e.time_s, e.where.x, e.where.y);
     std::printf("\n");
+    if (stack)
+      std::printf("longest still with frontiers left: %.0f s (from %.0f s, at %.1f, %.1f)\n", still->longest_s(),
+                  still->longest_from_s(), still->longest_at().x, still->longest_at().y);
     if (!a.log.empty()) std::printf("log: %s\n", a.log.c_str());
   }
   return 0;
@@ -226,6 +236,8 @@ int main(int argc, char** argv) {
   evaluate->add_option("--scenarios", ev.scenarios, "Scenarios (comma-separated)")->delimiter(',')->capture_default_str();
   evaluate->add_option("--planners", ev.planners, "Planners (comma-separated)")->delimiter(',')->capture_default_str();
   evaluate->add_option("--seeds", ev.seeds, "Episode seeds (comma-separated)")->delimiter(',')->capture_default_str();
+  evaluate->add_option("--layouts", ev.layouts, "Generated layouts per family (subway, maze, cave: generator seeds 1..N); intervals over the layouts")
+      ->capture_default_str();
   evaluate->add_option("--minutes", ev.minutes, "Simulated minutes per episode")->capture_default_str();
   evaluate->add_option("--sample", ev.sample_s, "Seconds between points of the coverage curves")->capture_default_str();
   evaluate->add_option("--threads", ev.threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 4096))->capture_default_str();

@@ -17,6 +17,7 @@ add_library(mldm_planner
   planning_cycle.cpp
   registry.cpp
   robot_map.cpp
+  stillness.cpp
   watchdogs.cpp
   ${planner_kinds}
 )

@@ -29,7 +29,7 @@ sim::EpisodeLog EpisodeRecorder::Log(const sim::World& world, const sim::Episode
 }
 
 std::int64_t RunTicks(const sim::World& world, Controller& controller, EpisodeCursor& episode, std::int64_t end_tick,
-                      bool stop_at_event, EpisodeRecorder* recorder) {
+                      bool stop_at_event, TickObserver* observer) {
   sim::EpisodeState& s = episode.state;
   std::int64_t ticks = 0;
   while (s.tick < end_tick && s.alive) {
@@ -37,18 +37,20 @@ std::int64_t RunTicks(const sim::World& world, Controller& controller, EpisodeCu
     const sim::StepResult r = sim::Step(world, s, cmd);
     episode.scanned = r.scanned;
     ++ticks;
-    if (recorder) recorder->AfterTick(world, s, r);
+    if (observer) observer->AfterTick(world, s, r);
     if (stop_at_event && r.new_events > 0) break;
   }
   return ticks;
 }
 
-EpisodeRun RunEpisode(const sim::World& world, Controller& controller, std::uint64_t seed, double sim_seconds, bool record) {
+EpisodeRun RunEpisode(const sim::World& world, Controller& controller, std::uint64_t seed, double sim_seconds, bool record,
+                      TickObserver* observer) {
   EpisodeCursor episode{sim::Reset(world, seed)};
   EpisodeRecorder recorder;
   if (record) recorder.Start(world, controller, seed, episode.state);
   const auto ticks = static_cast<std::int64_t>(std::llround(sim_seconds * world.params().tick_hz));
-  RunTicks(world, controller, episode, ticks, false, record ? &recorder : nullptr);
+  TickObservers observers({record ? &recorder : nullptr, observer});
+  RunTicks(world, controller, episode, ticks, false, &observers);
   EpisodeRun run;
   if (record) run.log = recorder.Log(world, episode.state, controller);
   run.final_state = std::move(episode.state);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "planner/controller.h"
 #include "sim/episode.h"
@@ -19,15 +20,35 @@ struct EpisodeCursor {
   bool scanned = true;
 };
 
+// What watches an episode tick by tick: the recorder, the stillness monitor (planner/stillness.h).
+class TickObserver {
+ public:
+  virtual ~TickObserver() = default;
+  virtual void AfterTick(const sim::World& world, const sim::EpisodeState& state, const sim::StepResult& tick) = 0;
+};
+
+// Several observers as one, in order.
+class TickObservers final : public TickObserver {
+ public:
+  explicit TickObservers(std::vector<TickObserver*> observers) : observers_(std::move(observers)) {}
+  void AfterTick(const sim::World& world, const sim::EpisodeState& state, const sim::StepResult& tick) override {
+    for (TickObserver* o : observers_)
+      if (o) o->AfterTick(world, state, tick);
+  }
+
+ private:
+  std::vector<TickObserver*> observers_;
+};
+
 // Records an episode for its log (docs/FORMATS.md): a sample of the trajectory after Reset and
 // at every scan, event and the end; then the events, the controller's records (decisions,
 // overlays), the coverage and the summary.
-class EpisodeRecorder {
+class EpisodeRecorder final : public TickObserver {
  public:
   // Starts the log of an episode just reset with `seed`; the controller starts recording too.
   void Start(const sim::World& world, Controller& controller, std::uint64_t seed, const sim::EpisodeState& state);
   // After each tick: a sample when the tick scanned, had an event or lost the robot.
-  void AfterTick(const sim::World& world, const sim::EpisodeState& state, const sim::StepResult& tick);
+  void AfterTick(const sim::World& world, const sim::EpisodeState& state, const sim::StepResult& tick) override;
   // The log of the episode so far.
   sim::EpisodeLog Log(const sim::World& world, const sim::EpisodeState& state, const Controller& controller) const;
 
@@ -36,10 +57,10 @@ class EpisodeRecorder {
 };
 
 // Steps the episode with the controller until its tick reaches `end_tick`, the robot is lost,
-// or (stop_at_event) a tick has had an event; the recorder, if any, samples every tick.
+// or (stop_at_event) a tick has had an event; the observer, if any, sees every tick.
 // Returns the number of ticks stepped.
 std::int64_t RunTicks(const sim::World& world, Controller& controller, EpisodeCursor& episode, std::int64_t end_tick,
-                      bool stop_at_event = false, EpisodeRecorder* recorder = nullptr);
+                      bool stop_at_event = false, TickObserver* observer = nullptr);
 
 struct EpisodeRun {
   sim::EpisodeState final_state;
@@ -47,8 +68,9 @@ struct EpisodeRun {
 };
 
 // One whole episode: Reset(seed), then ticks until `sim_seconds` have passed or the robot is
-// lost (hazard); recorded when `record` is set.
-EpisodeRun RunEpisode(const sim::World& world, Controller& controller, std::uint64_t seed, double sim_seconds, bool record);
+// lost (hazard); recorded when `record` is set, and seen by `observer` if given.
+EpisodeRun RunEpisode(const sim::World& world, Controller& controller, std::uint64_t seed, double sim_seconds, bool record,
+                      TickObserver* observer = nullptr);
 
 // The keys every episode summary has (docs/FORMATS.md): covered_m2, rate_m2_per_min,
 // distance_m, sim_seconds, events, ...; wall_seconds is added by the caller.
