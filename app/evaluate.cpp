@@ -37,10 +37,11 @@ constexpr double kFreezeS = 60.0;
 struct EpisodeResult {
   bool done = false;
   double covered_m2 = 0.0, rate = 0.0, distance_m = 0.0, wall_s = 0.0;
-  int local_to_global = 0, global_to_local = 0, collisions = 0, hazards = 0;
+  int local_to_global = 0, global_to_local = 0, undone = 0, collisions = 0, hazards = 0;
   double longest_still_s = 0.0;
   std::vector<double> curve;  // covered m2 at 0, sample_s, 2 sample_s, ...
   double SwitchesPerMinute(double minutes) const { return (local_to_global + global_to_local) / minutes; }
+  int Switches() const { return local_to_global + global_to_local; }
 };
 
 EpisodeResult RunOne(const sim::World& world, const planner::PlannerConfig& config, std::uint64_t seed, double minutes,
@@ -69,6 +70,7 @@ EpisodeResult RunOne(const sim::World& world, const planner::PlannerConfig& conf
   out.distance_m = s.distance_m;
   out.local_to_global = stack.switches_local_to_global();
   out.global_to_local = stack.switches_global_to_local();
+  out.undone = stack.switches_undone();
   out.longest_still_s = still.longest_s();
   for (const auto& e : s.events) (e.kind == sim::EventKind::kCollision ? out.collisions : out.hazards) += 1;
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -200,15 +202,15 @@ int Evaluate(const EvaluateArgs& a) {
                                {"planner", a.planners[jobs[i].planner]}, {"seed", jobs[i].seed},
                                {"covered_m2", r.covered_m2}, {"rate_m2_per_min", r.rate}, {"distance_m", r.distance_m},
                                {"collisions", r.collisions}, {"hazards", r.hazards},
-                               {"switches", {{"local_to_global", r.local_to_global}, {"global_to_local", r.global_to_local}}},
+                               {"switches", {{"local_to_global", r.local_to_global}, {"global_to_local", r.global_to_local}, {"undone_within_5s", r.undone}}},
                                {"longest_still_s", r.longest_still_s}, {"wall_seconds", r.wall_s},
                                {"coverage_curve_m2", r.curve}});
   }
   const std::string minutes_text = std::to_string(static_cast<int>(a.minutes));
   const std::string over = layouts > 1 ? "layout means" : "episodes";
   std::string table = "| scenario | planner | episodes | rate (m2/min) | " + minutes_text +
-                      "-min coverage (m2) | switches per min | frozen | collisions per episode |\n"
-                      "|---|---|---|---|---|---|---|---|\n";
+                      "-min coverage (m2) | switches per min | undone in 5 s | frozen | collisions per episode |\n"
+                      "|---|---|---|---|---|---|---|---|---|\n";
   std::string spread = "| scenario | planner | layouts | coverage of the layouts: lowest, highest (m2) | sd across layouts (m2) | "
                        "sd within a layout (m2) |\n|---|---|---|---|---|---|\n";
   std::vector<std::string> charts;
@@ -251,14 +253,22 @@ int Evaluate(const EvaluateArgs& a) {
         collisions.push_back(mean_of(u, [](const EpisodeResult& r) { return static_cast<double>(r.collisions); }));
         switches.push_back(mean_of(u, [&](const EpisodeResult& r) { return r.SwitchesPerMinute(a.minutes); }));
       }
-      for (const auto* r : done) frozen += r->longest_still_s > kFreezeS ? 1 : 0;
+      int all_switches = 0, undone = 0;
+      for (const auto* r : done) {
+        frozen += r->longest_still_s > kFreezeS ? 1 : 0;
+        all_switches += r->Switches();
+        undone += r->undone;
+      }
+      // The share of switches that the next switch undid within 5 s, over all episodes.
+      const double undone_share = all_switches > 0 ? static_cast<double>(undone) / all_switches : 0.0;
       const sim::Interval ri = NonNegative(rates), ci = NonNegative(covers), ki = NonNegative(collisions),
                           wi = NonNegative(switches);
       table += "| " + label[si] + " | " + a.planners[pi] + " | " + std::to_string(done.size()) + " | " + Cell(ri, 1) +
-               " | " + Cell(ci, 0) + " | " + Cell(wi, 2) + " | " + std::to_string(frozen) + " | " + Cell(ki, 1) + " |\n";
+               " | " + Cell(ci, 0) + " | " + Cell(wi, 2) + " | " + (all_switches > 0 ? Number(100.0 * undone_share, 0) + "%" : "-") +
+               " | " + std::to_string(frozen) + " | " + Cell(ki, 1) + " |\n";
       nlohmann::json summary = {{"scenario", label[si]}, {"planner", a.planners[pi]}, {"episodes", done.size()},
                                 {"interval_over", over}, {"rate_m2_per_min", IntervalJson(ri)},
-                                {"covered_m2", IntervalJson(ci)}, {"switches_per_min", IntervalJson(wi)},
+                                {"covered_m2", IntervalJson(ci)}, {"switches_per_min", IntervalJson(wi)}, {"switches_undone_share", undone_share},
                                 {"collisions_per_episode", IntervalJson(ki)}, {"frozen_episodes", frozen}};
       if (layouts > 1) {
         // How much the layout matters against how much the noise does.

@@ -94,7 +94,8 @@ int Explore(const ExploreArgs& a) {
   summary["planner"] = controller->name();
   if (stack) {
     summary["switches"] = {{"local_to_global", stack->switches_local_to_global()},
-                           {"global_to_local", stack->switches_global_to_local()}};
+                           {"global_to_local", stack->switches_global_to_local()},
+                           {"undone_within_5s", stack->switches_undone()}};
     summary["cycles"] = stack->cycles();
     // The longest stretch standing within 0.3 m of one spot with frontiers left (a freeze: > 60 s).
     summary["longest_still"] = {{"seconds", still->longest_s()}, {"from_s", still->longest_from_s()},

@@ -2,24 +2,62 @@
 // x_kino, the safety layer (Guard) and the recovery from stalls and from plans the safety layer
 // keeps stopping (docs/PLANNER.md, "Robustness").
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include "planner/planner.h"
 
 namespace mldm::planner {
 
+namespace {
+
+// The motions the safety layer chooses among when the command is not safe: speeds from the
+// command's down to backing off, and turn rates from the command's through gentle arcs to
+// turning in place either way. Gentle arcs matter beside a wall: turning in place, or on a
+// tight arc, swings a corner of the footprint into it, while an arc of radius R swings a
+// corner of a footprint of length L out by only about L^2 / 8R.
+std::vector<sim::VelocityCommand> Alternatives(const sim::VelocityCommand& cmd, double backoff_mps, double turn_rps) {
+  std::vector<double> vs{cmd.v_mps, 0.5 * cmd.v_mps, backoff_mps, 0.5 * backoff_mps, 0.0, -0.5 * backoff_mps, -backoff_mps};
+  std::vector<double> ws{cmd.omega_rps, 0.5 * cmd.omega_rps, 0.25 * cmd.omega_rps, 0.0};
+  for (double f : {1.0, 0.5, 0.25, 0.125}) {
+    ws.push_back(f * turn_rps);
+    ws.push_back(-f * turn_rps);
+  }
+  std::vector<sim::VelocityCommand> out;
+  for (double v : vs)
+    for (double w : ws) {
+      if (v == 0.0 && w == 0.0) continue;  // standing still is no way out
+      if (std::none_of(out.begin(), out.end(), [&](const sim::VelocityCommand& c) { return c.v_mps == v && c.omega_rps == w; }))
+        out.push_back({v, w});
+    }
+  return out;
+}
+
+}  // namespace
+
 sim::VelocityCommand Planner::Guard(const sim::EpisodeState& state, sim::VelocityCommand cmd) const {
   const ExecParams& x = setup_->config.exec;
+  const sim::RobotParams& robot = setup_->model.robot;
   auto points = ScanPoints(state.scan);
-  double hx = 0, hy = 0;
-  // Predict the motion in the robot's frame (the scan's frame) and test each pose's footprint.
-  auto safe = [&](const sim::VelocityCommand& c) {
+  const double half_l = robot.length_m / 2, half_w = robot.width_m / 2;
+  // The predicted poses of a motion over the safety horizon, in the robot's frame (the scan's).
+  auto poses = [&](const sim::VelocityCommand& c) {
     const int steps = 4;
     const double dt = x.safety_horizon_s / steps;
+    std::array<sim::Pose2, 4> out;
     sim::Pose2 q{0, 0, 0};
-    for (int k = 1; k <= steps; ++k) {
+    for (int k = 0; k < steps; ++k) {
       const double phi = q.theta + 0.5 * c.omega_rps * dt;
       q = {q.x + c.v_mps * std::cos(phi) * dt, q.y + c.v_mps * std::sin(phi) * dt, q.theta + c.omega_rps * dt};
+      out[static_cast<std::size_t>(k)] = q;
+    }
+    return out;
+  };
+  // Whether every predicted footprint, grown by `margin`, stays clear of the scan's points.
+  auto safe = [&](const sim::VelocityCommand& c, double margin) {
+    const double hx = half_l + margin, hy = half_w + margin;
+    for (const sim::Pose2& q : poses(c)) {
       const double cs = std::cos(q.theta), sn = std::sin(q.theta);
       for (const sim::Vec2 p : points) {
         const double dx = p.x - q.x, dy = p.y - q.y;
@@ -28,26 +66,37 @@ sim::VelocityCommand Planner::Guard(const sim::EpisodeState& state, sim::Velocit
     }
     return true;
   };
-  const double turn_rate = cmd.omega_rps != 0.0 ? cmd.omega_rps : x.recovery_turn_rps;
-  const sim::VelocityCommand options[] = {cmd, {0.0, turn_rate}, {-x.backoff_speed_mps, 0.0}, {0.0, -turn_rate}};
-  // The full margin first; when the robot is already closer than that, smaller ones, so that
-  // it can always move away rather than freeze.
+  if (safe(cmd, x.safety_margin_m)) return cmd;
+  // The safe motion nearest to the command (speeds by the backing-off speed, turn rates by the
+  // recovery turn rate), at the full margin first; when the robot is already closer than that,
+  // at smaller ones, so that it can always move away rather than freeze.
+  const double b = x.backoff_speed_mps, w = x.recovery_turn_rps;
+  const std::vector<sim::VelocityCommand> alternatives = Alternatives(cmd, b, w);
+  auto deviation = [&](const sim::VelocityCommand& c) {
+    const double dv = (c.v_mps - cmd.v_mps) / std::max(b, 1e-3), dw = (c.omega_rps - cmd.omega_rps) / std::max(w, 1e-3);
+    return dv * dv + dw * dw;
+  };
   for (double margin : {x.safety_margin_m, x.safety_margin_m / 3, 0.0}) {
-    hx = setup_->model.robot.length_m / 2 + margin;
-    hy = setup_->model.robot.width_m / 2 + margin;
-    for (const auto& o : options)
-      if (safe(o)) return o;
+    if (margin != x.safety_margin_m && safe(cmd, margin)) return cmd;
+    const sim::VelocityCommand* best = nullptr;
+    double best_deviation = INFINITY;
+    for (const auto& o : alternatives)
+      if (const double d = deviation(o); d < best_deviation && safe(o, margin)) {
+        best_deviation = d;
+        best = &o;
+      }
+    if (best) return *best;
   }
   // Already touching, or range noise puts points inside the footprint: judge the motions by the
   // points outside it now, the caller's first; failing that, the one that frees most points.
-  const double b = x.backoff_speed_mps;
+  const double turn_rate = cmd.omega_rps != 0.0 ? cmd.omega_rps : w;
   const sim::VelocityCommand escapes[] = {cmd, {-b, 0.0}, {b, 0.0}, {-b, turn_rate}, {-b, -turn_rate}, {b, turn_rate}, {b, -turn_rate}};
   {
     const auto all = points;
-    std::erase_if(points, [&](sim::Vec2 p) { return std::fabs(p.x) < hx && std::fabs(p.y) < hy; });
+    std::erase_if(points, [&](sim::Vec2 p) { return std::fabs(p.x) < half_l && std::fabs(p.y) < half_w; });
     if (points.size() < all.size())
       for (const auto& o : escapes)
-        if (safe(o)) return o;
+        if (safe(o, 0.0)) return o;
     points = all;
   }
   auto inside = [&](const sim::VelocityCommand& c) {
@@ -58,7 +107,7 @@ sim::VelocityCommand Planner::Guard(const sim::EpisodeState& state, sim::Velocit
     int count = 0;
     for (const sim::Vec2 p : points) {
       const double dx = p.x - q.x, dy = p.y - q.y;
-      count += std::fabs(cs * dx + sn * dy) < hx && std::fabs(-sn * dx + cs * dy) < hy;
+      count += std::fabs(cs * dx + sn * dy) < half_l && std::fabs(-sn * dx + cs * dy) < half_w;
     }
     return count;
   };
@@ -70,6 +119,46 @@ sim::VelocityCommand Planner::Guard(const sim::EpisodeState& state, sim::Velocit
       best = &o;
     }
   return *best;
+}
+
+sim::VelocityCommand Planner::MakeRoom(const sim::EpisodeState& state) const {
+  const ExecParams& x = setup_->config.exec;
+  const sim::RobotParams& robot = setup_->model.robot;
+  const double half_l = robot.length_m / 2, half_w = robot.width_m / 2;
+  const auto points = ScanPoints(state.scan);
+  // The room around the footprint at pose q (robot frame): the distance from it to the
+  // nearest scan point.
+  auto room = [&](const sim::Pose2& q) {
+    const double cs = std::cos(q.theta), sn = std::sin(q.theta);
+    double nearest = INFINITY;
+    for (const sim::Vec2 p : points) {
+      const double dx = p.x - q.x, dy = p.y - q.y;
+      const double ox = std::max(0.0, std::fabs(cs * dx + sn * dy) - half_l), oy = std::max(0.0, std::fabs(-sn * dx + cs * dy) - half_w);
+      nearest = std::min(nearest, std::hypot(ox, oy));
+    }
+    return nearest;
+  };
+  // Driving along the heading beside a wall gains no room; an arc away from it does.
+  const double b = x.backoff_speed_mps, w = x.recovery_turn_rps;
+  const sim::VelocityCommand* best = nullptr;
+  double most = -1.0;
+  const sim::VelocityCommand moves[] = {{b, 0.0},       {-b, 0.0},      {b, 0.25 * w}, {b, -0.25 * w}, {-b, 0.25 * w},
+                                        {-b, -0.25 * w}, {b, 0.5 * w},   {b, -0.5 * w}, {-b, 0.5 * w},  {-b, -0.5 * w}};
+  for (const auto& m : moves) {
+    const sim::VelocityCommand g = Guard(state, m);
+    if (g.v_mps != m.v_mps || g.omega_rps != m.omega_rps) continue;  // not safe
+    const double dt = x.safety_horizon_s, phi = 0.5 * m.omega_rps * dt;
+    const double r = room({m.v_mps * std::cos(phi) * dt, m.v_mps * std::sin(phi) * dt, m.omega_rps * dt});
+    if (r > most + 1e-9) {
+      most = r;
+      best = &m;
+    }
+  }
+  if (best) return *best;
+  // Nothing safe: whatever the safety layer makes of moving toward the side with more room.
+  double front = INFINITY, back = INFINITY;
+  for (const sim::Vec2 p : points) (p.x >= 0 ? front : back) = std::min(p.x >= 0 ? front : back, sim::Norm(p));
+  return Guard(state, {front >= back ? b : -b, 0.0});
 }
 
 sim::VelocityCommand Planner::Track(const sim::World& world, const sim::EpisodeState& state) {
@@ -108,6 +197,9 @@ sim::VelocityCommand Planner::Track(const sim::World& world, const sim::EpisodeS
     return Guard(state, escapes[(stall.stalls - 1) % 8]);
   }
   if (stall.stalls > 0 && now - stall.backoff_until_s > 5.0) stall.stalls = 0;  // free for a while: start over
+  // A plan the safety layer kept stopping ran the robot too near something to follow it (into
+  // a corner, say, facing the wall): first make room, then plan again.
+  if (now < guard.make_room_until_s) return MakeRoom(state);
 
   if (plan.path.empty()) {
     // No plan: look around for a way by turning in place; where the robot is too near something
@@ -115,9 +207,7 @@ sim::VelocityCommand Planner::Track(const sim::World& world, const sim::EpisodeS
     const sim::VelocityCommand turn{0.0, x.recovery_turn_rps};
     const sim::VelocityCommand g = Guard(state, turn);
     if (g.v_mps == turn.v_mps && g.omega_rps == turn.omega_rps) return g;
-    double front = INFINITY, back = INFINITY;
-    for (const sim::Vec2 p : ScanPoints(state.scan)) (p.x >= 0 ? front : back) = std::min(p.x >= 0 ? front : back, sim::Norm(p));
-    return Guard(state, {front >= back ? x.backoff_speed_mps : -x.backoff_speed_mps, 0.0});
+    return MakeRoom(state);
   }
   if (sim::Norm(plan.path.back() - pose.position()) < x.goal_reach_m) {
     plan.path.clear();
@@ -160,12 +250,14 @@ sim::VelocityCommand Planner::Track(const sim::World& world, const sim::EpisodeS
       guard.blocked_count = sim::Norm(plan.goal - guard.blocked_goal) < x.blacklist_radius_m ? guard.blocked_count + 1 : 1;
       guard.blocked_goal = plan.goal;
       if (guard.blocked_count >= 3) {
-        avoid.blacklist.emplace_back(plan.goal, now + x.blacklist_s);
+        avoid.GiveUp(plan.goal, now, x.blacklist_s, x.blacklist_radius_m, x.blacklist_doublings);
         guard.blocked_count = 0;
       }
       plan.path.clear();
       plan.local_plan.clear();
       guard.since_s = -1.0;
+      guard.make_room_until_s = now + x.backoff_time_s;
+      clock.next_s = std::max(clock.next_s, guard.make_room_until_s);
     }
   } else {
     guard.since_s = -1.0;

@@ -15,9 +15,13 @@ double PHat(const PolicyTerms& t, int h, const MldmParams& p) {
   return h / (std::max(t.risk, p.j_floor) * std::max(t.discrepancy, p.d_floor));
 }
 
-Decided Decide(const PolicyTerms& local, double p_local, const PolicyTerms& global, double p_global, const MldmParams& p) {
+Decided Decide(const PolicyTerms& local, double p_local, const PolicyTerms& global, double p_global, const MldmParams& p,
+               Choice incumbent) {
   if (local.found && global.found) {
-    Decided d{p_local * local.utility >= p_global * global.utility ? Choice::kLocal : Choice::kGlobal, "argmax"};
+    const double keep = 1.0 + p.switch_margin;
+    const double score_local = p_local * local.utility * (incumbent == Choice::kLocal ? keep : 1.0);
+    const double score_global = p_global * global.utility * (incumbent == Choice::kGlobal ? keep : 1.0);
+    Decided d{score_local >= score_global ? Choice::kLocal : Choice::kGlobal, "argmax"};
     const PolicyTerms& c = d.choice == Choice::kLocal ? local : global;
     if (c.risk > p.j_max || c.discrepancy > p.d_max) {
       d.reason = c.risk > p.j_max ? "j_max" : "d_max";

@@ -14,6 +14,16 @@ struct MldmParams {
   double d_max = 4.0;              // Algorithm 1's D_max (metres, summed over the N points)
   double j_floor = 0.05;           // J and D below these floors count as the floor: no division by zero
   double d_floor = 0.1;
+  // Hysteresis beyond the paper: the policy being followed keeps the argmax unless the other's
+  // P_hat U is more than (1 + switch_margin) times its own (0: Algorithm 1 as written). 0.25
+  // cuts the switches by a quarter without losing coverage (docs/PLANNER.md, "Switching").
+  double switch_margin = 0.25;
+  // Beyond the paper: while the global policy is followed, its candidate stays the frontier it
+  // set out for (until within keep_reach_m, gone or unreachable) rather than the best frontier
+  // of each cycle; the local policy can still win the argmax on the way (Sec. V's global to
+  // local). 0: a fresh global candidate every cycle, Algorithm 1 as written.
+  int keep_global = 1;
+  double keep_reach_m = 3.0;
 };
 
 // The terms of Algorithm 1 for one policy.
@@ -36,9 +46,11 @@ struct Decided {
   std::string reason;  // argmax | j_max | d_max | only | none
 };
 
-// Algorithm 1: with both policies found, the argmax of P_hat U (ties to local); if the chosen
-// one has J > J_max (checked first) or D > D_max, the other instead. With one found, that one;
-// with none, none.
-Decided Decide(const PolicyTerms& local, double p_local, const PolicyTerms& global, double p_global, const MldmParams& p);
+// Algorithm 1: with both policies found, the argmax of P_hat U (ties to local; the incumbent,
+// the policy being followed, with its P_hat U times 1 + switch_margin); if the chosen one has
+// J > J_max (checked first) or D > D_max, the other instead. With one found, that one; with
+// none, none.
+Decided Decide(const PolicyTerms& local, double p_local, const PolicyTerms& global, double p_global, const MldmParams& p,
+               Choice incumbent = Choice::kNone);
 
 }  // namespace mldm::planner

@@ -110,7 +110,7 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
     }
   }
   if (d.chosen == PolicyKind::kNone) d.reason = "none";
-  Activate(d.chosen, d.Chosen());
+  Activate(d.chosen, d.Chosen(), now);
   Watchdog(d, r, now);
   if (s.recording) {
     for (const GraphNode& n : s.irm.nodes())
@@ -120,10 +120,15 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
   s.last = std::move(d);
 }
 
-void Planner::Activate(PolicyKind kind, const PolicyEval& eval) {
+void Planner::Activate(PolicyKind kind, const PolicyEval& eval, double now) {
   ActivePlan& plan = state_.plan;
-  if (plan.active == PolicyKind::kLocal && kind == PolicyKind::kGlobal) ++plan.switches_l2g;
-  if (plan.active == PolicyKind::kGlobal && kind == PolicyKind::kLocal) ++plan.switches_g2l;
+  const bool l2g = plan.active == PolicyKind::kLocal && kind == PolicyKind::kGlobal;
+  const bool g2l = plan.active == PolicyKind::kGlobal && kind == PolicyKind::kLocal;
+  if (l2g || g2l) {
+    (l2g ? plan.switches_l2g : plan.switches_g2l) += 1;
+    if (now - plan.last_switch_s <= kUndoneWithin_s) ++plan.switches_undone;
+    plan.last_switch_s = now;
+  }
   if (kind != PolicyKind::kNone) plan.active = kind;  // the last active policy, for switch counting
   if (kind == PolicyKind::kNone) {
     plan.path.clear();

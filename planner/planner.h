@@ -41,6 +41,8 @@ class Planner final : public Controller {
   PolicyKind active() const { return state_.plan.active; }
   int switches_local_to_global() const { return state_.plan.switches_l2g; }
   int switches_global_to_local() const { return state_.plan.switches_g2l; }
+  // Switches undone, by a switch back, within kUndoneWithin_s (planner_state.h).
+  int switches_undone() const { return state_.plan.switches_undone; }
   int cycles() const { return state_.clock.count; }
   // A stress tester's disturbance of the global IRM's updates, from now on (planner/graph_disturbance.h).
   void DisturbGraph(const GraphDisturbanceStep& step, double now_s) { state_.graph_disturbance.Schedule(step, now_s); }
@@ -58,12 +60,15 @@ class Planner final : public Controller {
   };
 
   void Cycle(const sim::World& world, const sim::EpisodeState& state);
-  void Activate(PolicyKind kind, const PolicyEval& eval);
+  void Activate(PolicyKind kind, const PolicyEval& eval, double now);
   void Watchdog(const Decision& d, sim::Vec2 robot, double now);
   sim::VelocityCommand Track(const sim::World& world, const sim::EpisodeState& state);
   // The last guard against what the map missed: the command's predicted footprint must stay
   // clear of the current scan's points; otherwise turn in place, back off, or stop.
   sim::VelocityCommand Guard(const sim::EpisodeState& state, sim::VelocityCommand cmd) const;
+  // For a robot too near something to turn in place: the safe motion, driving or backing on an
+  // arc, that leaves the most room around the footprint.
+  sim::VelocityCommand MakeRoom(const sim::EpisodeState& state) const;
 
   std::shared_ptr<const Setup> setup_;
   PlannerState state_;

@@ -83,6 +83,7 @@ void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
   r.Add(k + "exec.blocked_time_s", &c.exec.blocked_time_s, 0.1, 60, "safety layer overriding this long: the plan failed");
   r.Add(k + "exec.blacklist_s", &c.exec.blacklist_s, 0, 600, "a failed goal is avoided this long");
   r.Add(k + "exec.blacklist_radius_m", &c.exec.blacklist_radius_m, 0, 20, "radius around a failed goal");
+  r.Add(k + "exec.blacklist_doublings", &c.exec.blacklist_doublings, 0, 20, "a goal that fails again is avoided twice as long, up to 2^this times");
   r.Add(k + "exec.progress_timeout_s", &c.exec.progress_timeout_s, 1, 600, "a global target not approached within this is blacklisted");
   r.Add(k + "exec.progress_m", &c.exec.progress_m, 0, 50, "approach that counts as progress");
   r.Add(k + "exec.idle_timeout_s", &c.exec.idle_timeout_s, 1, 600, "the local policy covering nothing this long: the area around its goal is written off");

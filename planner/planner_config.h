@@ -41,8 +41,9 @@ struct ExecParams {
   double backoff_speed_mps = 0.3;
   double backoff_time_s = 1.5;
   double blocked_time_s = 1.5;    // the safety layer overriding the plan this long: the plan failed
-  double blacklist_s = 20.0;      // a failed goal is not chosen again for this long
+  double blacklist_s = 20.0;      // a failed goal is not chosen again for this long,
   double blacklist_radius_m = 1.5;
+  int blacklist_doublings = 4;    // twice as long at each failure after the first, up to 2^this times
   double recovery_turn_rps = 0.8; // turn in place when no policy exists
   // The progress watchdog (like explore_lite's progress timeout): a global target the route to
   // which has not shortened by progress_m within progress_timeout_s is blacklisted.

@@ -30,6 +30,10 @@ struct CycleClock {
 };
 
 // The plan being followed.
+// A switch of policy followed by another within this long changed little of where the robot
+// went: such switches are counted apart (docs/PLANNER.md, "Switching").
+inline constexpr double kUndoneWithin_s = 5.0;
+
 struct ActivePlan {
   PolicyKind active = PolicyKind::kNone;  // the last active policy (kept through cycles without one)
   std::vector<sim::Vec2> path;            // x_A* being tracked (empty: no plan)
@@ -38,6 +42,8 @@ struct ActivePlan {
   sim::Vec2 goal;                         // the end of the current plan
   std::shared_ptr<const CostGrid> costs;  // the latest cycle's cost grid (immutable, shared by copies)
   int switches_l2g = 0, switches_g2l = 0;  // policy switches so far, each way
+  int switches_undone = 0;                 // of them, switches undone by the next within kUndoneWithin_s
+  double last_switch_s = -1e9;             // when the last switch happened
 };
 
 // The receding-horizon tracker of x_A*: the latest x_kino and the command it gave.
@@ -51,9 +57,14 @@ struct Tracker {
 // Places avoided for a while: goals that failed, and places found impassable.
 struct Avoidance {
   std::vector<std::pair<sim::Vec2, double>> blacklist;  // goals that failed, until a time
+  std::vector<std::pair<sim::Vec2, int>> failures;      // every goal given up on, and how often
   std::vector<std::pair<sim::Vec2, double>> nogo;       // places found impassable, until a time
   // Whether p lies within `radius` of a goal blacklisted at `now`.
   bool Blacklisted(sim::Vec2 p, double now, double radius) const;
+  // Gives up on `goal` for period_s at its first failure within `radius` of it, and twice as long
+  // at each failure after (at most 2^max_doublings periods): a goal that keeps failing (a
+  // frontier behind a drop-off, say) is tried ever more seldom instead of on a fixed beat.
+  void GiveUp(sim::Vec2 goal, double now, double period_s, double radius, int max_doublings);
 };
 
 // The last whole-map plan (PlanningCycle::FallbackGlobal), followed while its frontier lasts.
@@ -77,6 +88,7 @@ struct GuardOverride {
   double since_s = -1.0;  // overriding since then (< 0: not now)
   sim::Vec2 blocked_goal;  // the goal of the last plan it stopped
   int blocked_count = 0;
+  double make_room_until_s = -1.0;  // after a plan it stopped: making room until then
 };
 
 // The stuck watchdog: within exec.stuck_radius_m of `ref` since `since_s` with a plan.
@@ -87,8 +99,9 @@ struct StuckWatchdog {
 
 // The idle watchdog: the local policy covering nothing of the map since `since_s`.
 struct IdleWatchdog {
-  std::size_t seen_cells = 0;
-  double since_s = 0.0;
+  std::size_t seen_cells = 0;  // the map's believed coverage when it last grew,
+  double local_s = 0.0;        // and the time the local policy has been followed since
+  double last_s = 0.0;         // the last cycle's time
 };
 
 // The progress watchdog and the target budget of global targets.

@@ -13,6 +13,17 @@ bool Avoidance::Blacklisted(sim::Vec2 p, double now, double radius) const {
   return false;
 }
 
+void Avoidance::GiveUp(sim::Vec2 goal, double now, double period_s, double radius, int max_doublings) {
+  auto it = std::find_if(failures.begin(), failures.end(), [&](const auto& f) { return sim::Norm(f.first - goal) < radius; });
+  if (it == failures.end()) {
+    failures.emplace_back(goal, 0);
+    it = failures.end() - 1;
+  }
+  const int doublings = std::min(it->second, std::max(0, max_doublings));
+  ++it->second;
+  blacklist.emplace_back(goal, now + period_s * std::ldexp(1.0, doublings));
+}
+
 PlanningCycle::PlanningCycle(const PlannerConfig& config, const RobotModel& model, PlannerState& state,
                              const sim::EpisodeState& episode, const CostGrid& costs, const GridDistances& distances)
     : config_(config), model_(model), state_(state), episode_(episode), costs_(costs), distances_(distances) {}
@@ -127,7 +138,9 @@ PolicyEval PlanningCycle::EvaluateGlobal(const GlobalQuery& query) {
       trial.route.assign(route.begin() + 1, route.end());
       return trial;
     }
-    state_.avoid.blacklist.emplace_back(trial.goal, now() + config_.exec.blacklist_s / 2);  // unreachable for now
+    // Unreachable for now.
+    state_.avoid.GiveUp(trial.goal, now(), config_.exec.blacklist_s / 2, config_.exec.blacklist_radius_m,
+                        config_.exec.blacklist_doublings);
     if (c == 0) e = trial;  // report the best candidate even if it failed
   }
   return e;

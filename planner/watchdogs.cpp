@@ -32,17 +32,21 @@ void Planner::Watchdog(const Decision& d, sim::Vec2 r, double now) {
       }
     }
     if (sim::Norm(ahead - r) > x.nogo_radius_m) avoid.nogo.emplace_back(ahead, now + x.blacklist_s);
-    avoid.blacklist.emplace_back(plan.goal, now + x.blacklist_s);
-    if (d.chosen == PolicyKind::kGlobal) avoid.blacklist.emplace_back(d.global.goal, now + x.blacklist_s);
+    avoid.GiveUp(plan.goal, now, x.blacklist_s, x.blacklist_radius_m, x.blacklist_doublings);
+    if (d.chosen == PolicyKind::kGlobal) avoid.GiveUp(d.global.goal, now, x.blacklist_s, x.blacklist_radius_m, x.blacklist_doublings);
     stuck.ref = r;
     stuck.since_s = now;
   }
   // The local policy pacing about without covering anything (its reward lies where the robot
-  // cannot see from): its goal area is given up for a while.
-  if (state_.map.seen_cells() > idle.seen_cells || d.chosen != PolicyKind::kLocal || !state_.selector->WatchesLocalIdle()) {
+  // cannot see from): its goal area is given up for a while. The time counts while the local
+  // policy is followed, summed over the cycles until the believed coverage grows: a planner
+  // that alternates between the policies (MLDM) must not reset it with every switch.
+  const double since_last = std::min(now - idle.last_s, x.cycle_s);
+  idle.last_s = now;
+  if (state_.map.seen_cells() > idle.seen_cells || !state_.selector->WatchesLocalIdle()) {
     idle.seen_cells = state_.map.seen_cells();
-    idle.since_s = now;
-  } else if (now - idle.since_s >= x.idle_timeout_s) {
+    idle.local_s = 0.0;
+  } else if (d.chosen == PolicyKind::kLocal && (idle.local_s += since_last) >= x.idle_timeout_s) {
     // What it was after cannot be covered from where the robot can go (behind a drop-off's
     // risky rim, say): the area around the goal is written off as covered, so that neither
     // policy keeps chasing it.
@@ -55,9 +59,9 @@ void Planner::Watchdog(const Decision& d, sim::Vec2 r, double now) {
         for (int xx = cx - cr; xx <= cx + cr; ++xx)
           if (g.Contains(xx, y) && sim::Norm(g.Center(xx, y) - q) <= radius) state_.map.SetSeen(xx, y);
     }
-    avoid.blacklist.emplace_back(plan.goal, now + x.blacklist_s);
+    avoid.GiveUp(plan.goal, now, x.blacklist_s, x.blacklist_radius_m, x.blacklist_doublings);
     idle.seen_cells = state_.map.seen_cells();
-    idle.since_s = now;
+    idle.local_s = 0.0;
   }
   if (d.chosen != PolicyKind::kGlobal) return;
   // A frontier that keeps being chosen and keeps not being reached (the choice alternating
@@ -73,7 +77,7 @@ void Planner::Watchdog(const Decision& d, sim::Vec2 r, double now) {
     }
     it->second += dt;
     if (it->second >= x.target_budget_s) {
-      avoid.blacklist.emplace_back(d.global.goal, now + 3 * x.blacklist_s);
+      avoid.GiveUp(d.global.goal, now, 3 * x.blacklist_s, x.blacklist_radius_m, x.blacklist_doublings);
       progress.target_time.erase(it);
     }
   }
@@ -88,7 +92,7 @@ void Planner::Watchdog(const Decision& d, sim::Vec2 r, double now) {
     progress.best_m = remaining;
     progress.since_s = now;
   } else if (now - progress.since_s >= x.progress_timeout_s) {
-    avoid.blacklist.emplace_back(d.global.goal, now + x.blacklist_s);
+    avoid.GiveUp(d.global.goal, now, x.blacklist_s, x.blacklist_radius_m, x.blacklist_doublings);
     progress.frontier = -1;
   }
 }

@@ -20,6 +20,9 @@ void RegisterMldm(sim::ConfigRegistry& r, MldmParams& p, const std::string& k) {
   r.Add(k + "d_max", &p.d_max, 0, 1e6, "Algorithm 1: D_max");
   r.Add(k + "j_floor", &p.j_floor, 1e-6, 100, "J below this counts as this");
   r.Add(k + "d_floor", &p.d_floor, 1e-6, 100, "D below this counts as this");
+  r.Add(k + "keep_global", &p.keep_global, 0, 1, "1: the global candidate stays the frontier being followed (until reached, gone or unreachable)");
+  r.Add(k + "keep_reach_m", &p.keep_reach_m, 0.1, 50, "keep_global: the frontier is reached this near");
+  r.Add(k + "switch_margin", &p.switch_margin, 0, 100, "the policy being followed keeps the argmax unless the other's P_hat U is this much larger (share)");
 }
 
 class Mldm final : public Selector<Mldm> {
@@ -29,20 +32,43 @@ class Mldm final : public Selector<Mldm> {
   void Select(PlanningCycle& cycle, Decision& d) override {
     const double now = cycle.now();
     d.local = cycle.EvaluateLocal();
-    d.global = cycle.EvaluateGlobal();
+    d.global = KeptGlobal(cycle);
     Remember(local_history_, now, d.local.found);
     Remember(global_history_, now, d.global.found);
     Score(d.local, local_history_, now);
     Score(d.global, global_history_, now);
-    const Decided decided = Decide(Terms(d.local), d.local.p_hat, Terms(d.global), d.global.p_hat, p_);
+    const Choice incumbent = cycle.active() == PolicyKind::kLocal    ? Choice::kLocal
+                             : cycle.active() == PolicyKind::kGlobal ? Choice::kGlobal
+                                                                      : Choice::kNone;
+    const Decided decided = Decide(Terms(d.local), d.local.p_hat, Terms(d.global), d.global.p_hat, p_, incumbent);
     d.chosen = decided.choice == Choice::kLocal    ? PolicyKind::kLocal
                : decided.choice == Choice::kGlobal ? PolicyKind::kGlobal
                                                    : PolicyKind::kNone;
     d.reason = decided.reason;
+    if (d.chosen == PolicyKind::kGlobal) kept_.Commit(d.global);
+    else kept_.frontier = -1;
   }
+  void OnWholeMapPlan(const PolicyEval& global) override { kept_.Commit(global); }
 
  private:
   using History = std::deque<std::pair<double, bool>>;  // (cycle time, whether the policy was found)
+
+  // The global candidate: with keep_global, the frontier being followed while it is alive,
+  // farther than keep_reach_m and reachable; otherwise the best frontier of this cycle.
+  PolicyEval KeptGlobal(PlanningCycle& cycle) {
+    if (p_.keep_global && kept_.frontier >= 0 && cycle.active() == PolicyKind::kGlobal) {
+      const auto& nodes = cycle.irm().nodes();
+      const bool alive = kept_.frontier < static_cast<int>(nodes.size()) && nodes[kept_.frontier].alive;
+      if (alive && sim::Norm(nodes[kept_.frontier].p - cycle.robot()) > p_.keep_reach_m) {
+        GlobalQuery query;
+        query.frontier = kept_.frontier;
+        PolicyEval e = cycle.EvaluateGlobal(query);
+        if (e.found) return e;
+      }
+    }
+    kept_.frontier = -1;
+    return cycle.EvaluateGlobal();
+  }
 
   static PolicyTerms Terms(const PolicyEval& e) { return {e.found, e.utility, e.risk, e.discrepancy}; }
 
@@ -59,6 +85,7 @@ class Mldm final : public Selector<Mldm> {
 
   MldmParams p_;
   History local_history_, global_history_;
+  CommittedFrontier kept_;
 };
 
 }  // namespace

@@ -6,7 +6,7 @@
 namespace mldm::planner {
 namespace {
 
-const MldmParams kParams;  // J_max = D_max = 4, floors 0.05 and 0.1, window 10 s
+const MldmParams kParams;  // J_max = D_max = 4, floors 0.05 and 0.1, window 10 s, switch margin 0.25
 
 TEST(Mldm, HistoryCountsFoundPoliciesInTheWindowOnly) {
   const std::deque<std::pair<double, bool>> h{{0.0, true}, {5.0, false}, {8.0, true}, {11.0, true}, {12.0, true}};
@@ -32,6 +32,26 @@ TEST(Mldm, ArgmaxOfPHatTimesU) {
   EXPECT_EQ(d.choice, Choice::kLocal);
   d = Decide(local, 6.0, global, 2.0, kParams);  // a tie goes to local
   EXPECT_EQ(d.choice, Choice::kLocal);
+}
+
+TEST(Mldm, SwitchMarginKeepsTheIncumbentUnlessTheOtherIsClearlyBetter) {
+  // Local's P_hat U is 50, global's 60: 1.2 times as much.
+  const PolicyTerms local{true, 10.0, 1.0, 1.0}, global{true, 30.0, 1.0, 1.0};
+  MldmParams p = kParams;
+  p.switch_margin = 0.0;  // Algorithm 1 as written: the argmax alone
+  EXPECT_EQ(Decide(local, 5.0, global, 2.0, p, Choice::kLocal).choice, Choice::kGlobal);
+  p.switch_margin = 0.25;  // local followed: it keeps the argmax (50 x 1.25 > 60)
+  EXPECT_EQ(Decide(local, 5.0, global, 2.0, p, Choice::kLocal).choice, Choice::kLocal);
+  EXPECT_EQ(Decide(local, 5.0, global, 2.0, p, Choice::kGlobal).choice, Choice::kGlobal);
+  EXPECT_EQ(Decide(local, 5.0, global, 2.0, p, Choice::kNone).choice, Choice::kGlobal);  // no incumbent: no margin
+  p.switch_margin = 0.1;  // 50 x 1.1 < 60: global is clearly better, switch
+  EXPECT_EQ(Decide(local, 5.0, global, 2.0, p, Choice::kLocal).choice, Choice::kGlobal);
+  // The overrides still apply to the kept policy: local kept by the margin but over J_max.
+  p.switch_margin = 1.0;
+  const PolicyTerms risky_local{true, 10.0, 4.5, 1.0};
+  const Decided d = Decide(risky_local, 5.0, global, 2.0, p, Choice::kLocal);
+  EXPECT_EQ(d.choice, Choice::kGlobal);
+  EXPECT_EQ(d.reason, "j_max");
 }
 
 TEST(Mldm, RiskAboveJmaxSwitchesToTheOtherPolicy) {
