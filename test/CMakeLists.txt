@@ -20,6 +20,7 @@ add_executable(mldm_tests
   planner/kinodynamic_test.cpp
   planner/local_policy_test.cpp
   planner/mldm_test.cpp
+  planner/stories_test.cpp
   planner/robot_map_test.cpp
   ast/disturbance_test.cpp
   ast/mcts_test.cpp
