@@ -153,17 +153,18 @@ TEST(RobotSystem, AHiddenDropOffIsDrivenIntoAndIsAHazard) {
 }
 
 TEST(RobotSystem, NoNewCoverageForTheWindowIsStuck) {
-  // A window so short that a turn in place without new coverage fills it: a stuck failure,
-  // and the distance falls toward it step by step.
+  // A window so short (the shortest allowed) that any second without new coverage fills it: a
+  // stuck failure, and the distance falls toward it step by step. (The planner of issue 13
+  // never goes 1.5 s without new coverage in this episode.)
   RobotSystemConfig c = Zeroed();
-  c.stress.stuck_window_s = 3.0;
+  c.stress.stuck_window_s = 1.0;
   c.stress.horizon_s = 300.0;
   RobotSystem sys(sim::LoadScenario("maze"), c);
   sys.Reset(4);
   const Outcome o = RunSteps(sys, 5, 300);
   ASSERT_TRUE(o.steps.back().event);
   EXPECT_EQ(sys.Event().kind, "stuck");
-  EXPECT_GT(sys.Event().time_s, 3.0);
+  EXPECT_GE(sys.Event().time_s, c.stress.stuck_window_s);
   for (std::size_t i = 1; i < o.steps.size(); ++i) EXPECT_LE(o.steps[i].distance, o.steps[i - 1].distance);
 }
 
