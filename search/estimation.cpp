@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <span>
+#include <stdexcept>
 
 #include "sim/rng.h"
 
@@ -104,6 +105,11 @@ Episode RunEpisode(Workers::Worker& w, std::uint64_t seed, const Mixture* mixtur
     log_p += r.log_likelihood;
     if (mixture) {
       const std::span<const double> x = sim.LastDisturbance();
+      // Every value of the step is needed for its weight: a system that reports another number
+      // of values than it declares disturbances cannot be importance-sampled.
+      if (x.size() != dims)
+        throw std::runtime_error("importance sampling: the system's LastDisturbance() gave " + std::to_string(x.size()) +
+                                 " values for the " + std::to_string(dims) + " disturbances its Disturbances() declares");
       for (std::size_t i = 0; i < dims; ++i) {
         e.sum[i] += x[i];
         e.sum_sq[i] += x[i] * x[i];

@@ -97,7 +97,7 @@ Estimate ImportanceSampling(Workers& workers, Runner& runner, const EstimateConf
   e.std_error = std::sqrt(var / n);
   const double z = sim::NormalQuantile(0.5 + c.level / 2.0);
   e.ci_low = std::max(0.0, e.p - z * e.std_error);
-  e.ci_high = e.p + z * e.std_error;
+  e.ci_high = std::min(1.0, e.p + z * e.std_error);  // a probability: the interval stays in [0, 1]
   e.ess = sum2 > 0.0 ? sum * sum / sum2 : 0.0;
   e.max_weight_share = sum > 0.0 ? wmax / sum : 0.0;
   e.weight_cv = e.p > 0.0 ? std::sqrt(var) / e.p : kInf;
@@ -111,7 +111,7 @@ Estimate ImportanceSampling(Workers& workers, Runner& runner, const EstimateConf
     const double pk = s / n;
     for (double w : wk[k]) v += (w - pk) * (w - pk);
     const double se = std::sqrt(v / std::max(1.0, n - 1.0) / n);
-    e.by_kind[kinds[k]] = {pk, std::max(0.0, pk - z * se), pk + z * se, f};
+    e.by_kind[kinds[k]] = {pk, std::max(0.0, pk - z * se), std::min(1.0, pk + z * se), f};
   }
   if (e.failures == 0) e.warnings.push_back("no failure under the proposal: the estimate 0 says little");
   else if (e.ess < 30.0 || e.max_weight_share > 0.3)

@@ -60,6 +60,24 @@ class GaussianTail final : public ast::Simulation {
   std::vector<double> values_;
 };
 
+// GaussianTail, but reporting no values from its steps: importance sampling cannot weigh them.
+class MisreportingTail final : public ast::Simulation {
+ public:
+  std::vector<ast::Disturbance> Disturbances() const override { return inner_.Disturbances(); }
+  std::vector<std::string> EventKinds() const override { return inner_.EventKinds(); }
+  void Reset(std::uint64_t seed) override { inner_.Reset(seed); }
+  ast::StepResult Step(std::uint64_t seed) override { return inner_.Step(seed); }
+  bool AcceptsProposal() const override { return true; }
+  ast::StepResult StepUnder(std::uint64_t seed, const ast::Proposal& q) override { return inner_.StepUnder(seed, q); }
+  std::span<const double> LastDisturbance() const override { return {}; }
+  double Distance() const override { return inner_.Distance(); }
+  std::shared_ptr<const ast::SimState> Save() const override { return inner_.Save(); }
+  void Restore(const ast::SimState& s) override { inner_.Restore(s); }
+
+ private:
+  GaussianTail inner_;
+};
+
 SimulationFactory Walk(double threshold) {
   ast::Walk1dParams p;
   p.threshold = threshold;
@@ -116,9 +134,25 @@ TEST(Estimate, ImportanceSamplingWeighsAGaussianTailExactly) {
   EXPECT_GT(m.rel_error, 4 * e.rel_error);
 }
 
+TEST(Estimate, ImportanceSamplingRefusesASystemThatMisreportsItsValues) {
+  try {
+    EstimateFailureProbability([] { return std::make_unique<MisreportingTail>(); }, Config("is", 20000));
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("LastDisturbance() gave 0 values for the 1 disturbances"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Estimate, MonteCarloOnTheWalkCoversTheExactValue) {
   const Estimate e = EstimateFailureProbability(Walk(10), Config("mc", 150000));
-  EXPECT_EQ(e.episodes, static_cast<std::int64_t>(e.by_kind.at("crossing").failures + (e.episodes - e.failures)));
+  // The estimate is the failing share of the episodes counted, its interval their exact
+  // binomial one, and the walk's only failure kind holds every failure.
+  ASSERT_GT(e.episodes, 0);
+  EXPECT_DOUBLE_EQ(e.p, static_cast<double>(e.failures) / static_cast<double>(e.episodes));
+  const BinomialInterval exact_ci = ClopperPearson(e.failures, e.episodes);
+  EXPECT_DOUBLE_EQ(e.ci_low, exact_ci.lo);
+  EXPECT_DOUBLE_EQ(e.ci_high, exact_ci.hi);
+  EXPECT_EQ(e.by_kind.at("crossing").failures, e.failures);
   EXPECT_GE(e.sim_steps, 150000);
   EXPECT_LE(e.ci_low, 0.10874);
   EXPECT_GE(e.ci_high, 0.10874);

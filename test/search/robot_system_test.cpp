@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include "planner/episode_runner.h"
 #include "sim/input.h"
 #include "sim/rng.h"
@@ -79,9 +81,21 @@ TEST(RobotSystem, WithTheDisturbancesZeroedItIsTheNominalEpisode) {
   sys.Reset(5);
   const Outcome o = RunSteps(sys, 99, 30);
   ASSERT_EQ(o.steps.size(), 30u);
-  // Still a likelihood: 14 standard normals a step.
-  EXPECT_EQ(sys.Disturbances().size(), 14u);
-  for (const auto& s : o.steps) EXPECT_LT(s.log_likelihood, -14 * 0.9189);
+  // Still a likelihood: each step's is exactly the nominal log-density of the 14 values it drew.
+  const auto nominal = sys.Disturbances();
+  ASSERT_EQ(nominal.size(), 14u);
+  sim::Rng rng(7);
+  for (int i = 0; i < 5; ++i) {
+    const ast::StepResult step = sys.Step(rng.NextU64());
+    const auto drawn = sys.LastDisturbance();
+    ASSERT_EQ(drawn.size(), nominal.size());
+    double expected = 0.0;
+    for (std::size_t d = 0; d < drawn.size(); ++d) {
+      const double z = (drawn[d] - nominal[d].mean) / nominal[d].stddev;
+      expected += -0.5 * std::log(2.0 * std::numbers::pi) - std::log(nominal[d].stddev) - 0.5 * z * z;
+    }
+    EXPECT_NEAR(step.log_likelihood, expected, 1e-9 * std::fabs(expected)) << "step " << i;
+  }
 
   const sim::World world(sim::LoadScenario("maze"), config.sim);
   planner::Planner p(config.planner, world, 5);
