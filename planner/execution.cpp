@@ -37,9 +37,12 @@ std::vector<sim::VelocityCommand> Alternatives(const sim::VelocityCommand& cmd, 
 }  // namespace
 
 sim::VelocityCommand Planner::Guard(const sim::EpisodeState& state, sim::VelocityCommand cmd) const {
+  return GuardAmong(ScanPoints(state.scan), cmd);
+}
+
+sim::VelocityCommand Planner::GuardAmong(std::vector<sim::Vec2> points, sim::VelocityCommand cmd) const {
   const ExecParams& x = setup_->config.exec;
   const sim::RobotParams& robot = setup_->model.robot;
-  auto points = ScanPoints(state.scan);
   const double half_l = robot.length_m / 2, half_w = robot.width_m / 2;
   // The predicted poses of a motion over the safety horizon, in the robot's frame (the scan's).
   auto poses = [&](const sim::VelocityCommand& c) {
@@ -145,7 +148,7 @@ sim::VelocityCommand Planner::MakeRoom(const sim::EpisodeState& state) const {
   const sim::VelocityCommand moves[] = {{b, 0.0},       {-b, 0.0},      {b, 0.25 * w}, {b, -0.25 * w}, {-b, 0.25 * w},
                                         {-b, -0.25 * w}, {b, 0.5 * w},   {b, -0.5 * w}, {-b, 0.5 * w},  {-b, -0.5 * w}};
   for (const auto& m : moves) {
-    const sim::VelocityCommand g = Guard(state, m);
+    const sim::VelocityCommand g = GuardAmong(points, m);
     if (g.v_mps != m.v_mps || g.omega_rps != m.omega_rps) continue;  // not safe
     const double dt = x.safety_horizon_s, phi = 0.5 * m.omega_rps * dt;
     const double r = room({m.v_mps * std::cos(phi) * dt, m.v_mps * std::sin(phi) * dt, m.omega_rps * dt});
@@ -158,7 +161,7 @@ sim::VelocityCommand Planner::MakeRoom(const sim::EpisodeState& state) const {
   // Nothing safe: whatever the safety layer makes of moving toward the side with more room.
   double front = INFINITY, back = INFINITY;
   for (const sim::Vec2 p : points) (p.x >= 0 ? front : back) = std::min(p.x >= 0 ? front : back, sim::Norm(p));
-  return Guard(state, {front >= back ? b : -b, 0.0});
+  return GuardAmong(points, {front >= back ? b : -b, 0.0});
 }
 
 sim::VelocityCommand Planner::Track(const sim::World& world, const sim::EpisodeState& state) {

@@ -66,6 +66,9 @@ class Planner final : public Controller {
   // The last guard against what the map missed: the command's predicted footprint must stay
   // clear of the current scan's points; otherwise turn in place, back off, or stop.
   sim::VelocityCommand Guard(const sim::EpisodeState& state, sim::VelocityCommand cmd) const;
+  // The same, on the scan's points in the robot's frame (ScanPoints), for callers that guard
+  // several motions against one scan.
+  sim::VelocityCommand GuardAmong(std::vector<sim::Vec2> points, sim::VelocityCommand cmd) const;
   // For a robot too near something to turn in place: the safe motion, driving or backing on an
   // arc, that leaves the most room around the footprint.
   sim::VelocityCommand MakeRoom(const sim::EpisodeState& state) const;

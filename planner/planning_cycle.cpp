@@ -218,22 +218,25 @@ PolicyEval PlanningCycle::FallbackGlobal() {
   return e;
 }
 
-bool CommittedFrontier::Pursue(PlanningCycle& cycle, double reach_m, GlobalQuery query, Decision& d) {
+bool CommittedFrontier::Keep(PlanningCycle& cycle, double reach_m, GlobalQuery query, PolicyEval& out) {
   if (frontier < 0) return false;
   const auto& nodes = cycle.irm().nodes();
   const bool alive = frontier < static_cast<int>(nodes.size()) && nodes[frontier].alive;
   if (alive) goal = nodes[frontier].p;  // frontiers recede as they are approached
   if (alive && sim::Norm(goal - cycle.robot()) > reach_m) {
     query.frontier = frontier;
-    d.global = cycle.EvaluateGlobal(query);
-    if (d.global.found) {
-      d.chosen = PolicyKind::kGlobal;
-      d.reason = "committed";
-      return true;
-    }
+    out = cycle.EvaluateGlobal(query);
+    if (out.found) return true;
   }
   frontier = -1;
   return false;
+}
+
+bool CommittedFrontier::Pursue(PlanningCycle& cycle, double reach_m, GlobalQuery query, Decision& d) {
+  if (!Keep(cycle, reach_m, query, d.global)) return false;
+  d.chosen = PolicyKind::kGlobal;
+  d.reason = "committed";
+  return true;
 }
 
 }  // namespace mldm::planner

@@ -79,13 +79,17 @@ class PlanningCycle {
   std::optional<GlobalIrm::Paths> paths_;
 };
 
-// A frontier kept as the global target until the robot comes within reach of it (HCP, HFE).
+// A frontier kept as the global target until the robot comes within reach of it (HCP, HFE; MLDM
+// keeps its global candidate so, planner.mldm.keep_global).
 struct CommittedFrontier {
   int frontier = -1;
   sim::Vec2 goal;
   // While the committed frontier is alive and farther than reach_m: its global policy into
-  // d.global and, when a plan reaches it, the choice (reason "committed"). Otherwise, or when
-  // no plan reaches it, the commitment ends. Returns whether it chose.
+  // `out`. Otherwise, or when no plan reaches it, the commitment ends. Returns whether a plan
+  // reaches it.
+  bool Keep(PlanningCycle& cycle, double reach_m, GlobalQuery query, PolicyEval& out);
+  // Keep into d.global and, when a plan reaches the frontier, the choice (reason "committed").
+  // Returns whether it chose.
   bool Pursue(PlanningCycle& cycle, double reach_m, GlobalQuery query, Decision& d);
   void Commit(const PolicyEval& global) {
     frontier = global.frontier;

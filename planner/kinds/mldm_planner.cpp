@@ -56,16 +56,8 @@ class Mldm final : public Selector<Mldm> {
   // The global candidate: with keep_global, the frontier being followed while it is alive,
   // farther than keep_reach_m and reachable; otherwise the best frontier of this cycle.
   PolicyEval KeptGlobal(PlanningCycle& cycle) {
-    if (p_.keep_global && kept_.frontier >= 0 && cycle.active() == PolicyKind::kGlobal) {
-      const auto& nodes = cycle.irm().nodes();
-      const bool alive = kept_.frontier < static_cast<int>(nodes.size()) && nodes[kept_.frontier].alive;
-      if (alive && sim::Norm(nodes[kept_.frontier].p - cycle.robot()) > p_.keep_reach_m) {
-        GlobalQuery query;
-        query.frontier = kept_.frontier;
-        PolicyEval e = cycle.EvaluateGlobal(query);
-        if (e.found) return e;
-      }
-    }
+    PolicyEval kept;
+    if (p_.keep_global && cycle.active() == PolicyKind::kGlobal && kept_.Keep(cycle, p_.keep_reach_m, {}, kept)) return kept;
     kept_.frontier = -1;
     return cycle.EvaluateGlobal();
   }
