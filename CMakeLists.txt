@@ -41,6 +41,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(YAMLCPP REQUIRED IMPORTED_TARGET yaml-cpp)
+pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
 # Open MPI is optional: with it, `mpirun -np N mldm-ast search ...` shares a campaign's trees
 # across processes (docs/SEARCH.md); without it the command runs in one process. Only MPI's C
 # API is used (from C++, without the deprecated C++ bindings).

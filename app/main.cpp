@@ -199,7 +199,7 @@ int main(int argc, char** argv) {
 
   ExploreArgs ex;
   auto* explore = app.add_subcommand("explore", "Run one exploration episode and report its coverage and events");
-  explore->add_option("--scenario", ex.scenario, "subway | maze | cave | NAME:SEED | path to a scenario JSON")->required();
+  explore->add_option("--scenario", ex.scenario, "subway | maze | cave | NAME:SEED | path to a scenario JSON or a map_server map YAML")->required();
   explore->add_option("--seed", ex.seed, "Episode seed (all noise derives from it)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
@@ -228,7 +228,7 @@ int main(int argc, char** argv) {
   std::string s_scenario, s_out;
   bool s_json = false;
   auto* scenario = app.add_subcommand("scenario", "Describe a scenario; optionally write its expanded geometry as JSON");
-  scenario->add_option("scenario", s_scenario, "subway | maze | cave | NAME:SEED | path")->required();
+  scenario->add_option("scenario", s_scenario, "subway | maze | cave | NAME:SEED | path to a scenario JSON or a map_server map YAML")->required();
   scenario->add_option("--out,-o", s_out, "Write the expanded scenario (mldm-ast/scenario@1) here");
   scenario->add_flag("--json", s_json, "Print one JSON line");
 
@@ -252,7 +252,7 @@ int main(int argc, char** argv) {
   auto add_system = [](CLI::App* cmd, SystemArgs& a) {
     cmd->add_option("--system", a.system, "walk1d, or robot (the default, with --scenario and --planner)")
         ->check(CLI::IsMember({"walk1d", "robot"}));
-    cmd->add_option("--scenario", a.scenario, "subway | maze | cave | NAME:SEED | path to a scenario JSON");
+    cmd->add_option("--scenario", a.scenario, "subway | maze | cave | NAME:SEED | path to a scenario JSON or a map_server map YAML");
     cmd->add_option("--planner", a.planner, planner::PlannerKindChoices() + " (default: the configuration's planner.kind, mldm)")
         ->check(CLI::IsMember(planner::PlannerKindNames()));
     cmd->add_option("--config", a.config, "Configuration file (mldm-ast/config@1); may hold ast.* keys, and walk1d's");
@@ -332,7 +332,7 @@ int main(int argc, char** argv) {
   auto* compare_cfg = app.add_subcommand("compare", "Estimate P(failure) for several configurations with the same budget: table and bar chart");
   compare_cfg->add_option("configs", cc.configs, "Configuration files (mldm-ast/config@1), or key=value,key=value")->required();
   compare_cfg->add_option("--system", cc.system, "walk1d, or robot (the default)")->check(CLI::IsMember({"walk1d", "robot"}));
-  compare_cfg->add_option("--scenario", cc.scenario, "subway | maze | cave | NAME:SEED | path");
+  compare_cfg->add_option("--scenario", cc.scenario, "subway | maze | cave | NAME:SEED | path to a scenario JSON or a map_server map YAML");
   compare_cfg->add_option("--planner", cc.planner, planner::PlannerKindChoices() + " (a configuration may set planner.kind instead)")
       ->check(CLI::IsMember(planner::PlannerKindNames()));
   compare_cfg->add_option("--set", cc.sets, "key=value for every configuration (repeatable), before its own");

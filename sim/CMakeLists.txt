@@ -22,6 +22,7 @@ add_library(mldm_sim
   generate_maze.cpp
   generate_subway.cpp
   geometry.cpp
+  occupancy.cpp
   params.cpp
   ray_grid.cpp
   chart.cpp
@@ -35,7 +36,7 @@ add_library(mldm_sim
 add_library(mldm::sim ALIAS mldm_sim)
 target_link_libraries(mldm_sim
   PUBLIC mldm::base
-  PRIVATE box2d::box2d PkgConfig::CAIRO)
+  PRIVATE box2d::box2d PkgConfig::CAIRO PkgConfig::YAMLCPP PkgConfig::PNG)
 set_target_properties(mldm_sim PROPERTIES OUTPUT_NAME mldm_sim EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
 
 install(TARGETS mldm_base mldm_sim EXPORT mldm_astTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

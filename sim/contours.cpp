@@ -175,4 +175,23 @@ std::vector<char> CrossingLoops(const std::vector<std::vector<Vec2>>& loops, Vec
 
 // A convex polygon around `center`: n points on a circle of `radius_m` at jittered angles,
 
+std::vector<std::vector<Vec2>> TraceWallLoops(const ContourRaster& raster, Vec2 lo, Vec2 hi) {
+  const std::vector<std::vector<Vec2>> raw = TraceContours(raster);
+  constexpr std::array<LoopTolerance, 3> kTolerance{{{0.15, 0.03}, {0.05, 0.015}, {0.0, 0.0}}};
+  std::vector<int> level(raw.size(), 0);
+  std::vector<std::vector<Vec2>> loops(raw.size());
+  for (std::size_t l = 0; l < raw.size(); ++l) loops[l] = SimplifyLoop(raw[l], kTolerance[0]);
+  for (int round = 0; round < 4; ++round) {
+    const std::vector<char> crossing = CrossingLoops(loops, lo, hi);
+    bool any = false;
+    for (std::size_t l = 0; l < loops.size(); ++l) {
+      if (!crossing[l] || level[l] + 1 >= static_cast<int>(kTolerance.size())) continue;
+      any = true;
+      loops[l] = SimplifyLoop(raw[l], kTolerance[++level[l]]);
+    }
+    if (!any) break;
+  }
+  return loops;
+}
+
 }  // namespace mldm::sim

@@ -45,4 +45,9 @@ bool SegmentsTouch(Vec2 a, Vec2 b, Vec2 c, Vec2 d);
 // Every loop lies within [lo, hi].
 std::vector<char> CrossingLoops(const std::vector<std::vector<Vec2>>& loops, Vec2 lo, Vec2 hi);
 
+// The free region's boundary as closed loops (free side on the left): simplified (0.15 m into
+// solid, 0.03 m into free space) where that keeps every loop simple and apart from the others,
+// else less (0.05 and 0.015 m), down to the raw raster contour. Every loop lies within [lo, hi].
+std::vector<std::vector<Vec2>> TraceWallLoops(const ContourRaster& raster, Vec2 lo, Vec2 hi);
+
 }  // namespace mldm::sim

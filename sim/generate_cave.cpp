@@ -336,21 +336,7 @@ ScenarioSpec GenerateCave(const GeneratorSpec& gen, const std::string& file) {
 
   {  // The free region's boundary as closed chains: simplified where that keeps every loop
      // simple and apart from the others, else less simplified, down to the raw raster contour.
-    const std::vector<std::vector<Vec2>> raw = TraceContours(raster);
-    constexpr std::array<LoopTolerance, 3> kTolerance{{{0.15, 0.03}, {0.05, 0.015}, {0.0, 0.0}}};
-    std::vector<int> level(raw.size(), 0);
-    std::vector<std::vector<Vec2>> loops(raw.size());
-    for (std::size_t l = 0; l < raw.size(); ++l) loops[l] = SimplifyLoop(raw[l], kTolerance[0]);
-    for (int round = 0; round < 4; ++round) {
-      const std::vector<char> crossing = CrossingLoops(loops, {0.0, 0.0}, {size_m, size_m});
-      bool any = false;
-      for (std::size_t l = 0; l < loops.size(); ++l) {
-        if (!crossing[l] || level[l] + 1 >= static_cast<int>(kTolerance.size())) continue;
-        any = true;
-        loops[l] = SimplifyLoop(raw[l], kTolerance[++level[l]]);
-      }
-      if (!any) break;
-    }
+    std::vector<std::vector<Vec2>> loops = TraceWallLoops(raster, {0.0, 0.0}, {size_m, size_m});
     for (auto& loop : loops) spec.walls.push_back(Chain{std::move(loop), true});
   }
 

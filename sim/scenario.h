@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,6 +31,21 @@ struct TerrainRegion {
   bool lethal = false;  // a drop-off: entering it ends the robot
 };
 
+struct OccupancyGrid;  // sim/occupancy.h
+
+// A terrain layer from a grey-scale mask in the map_server format (its own resolution and
+// origin; a ROS costmap filter mask): each terrain cell takes the mask's occupancy value v at
+// its centre (sim/occupancy.h's rules). `feature` lethal: lethal where v >= lethal_min. Else
+// slope_rad, step_m or roughness_m: from + (to - from) v / 100 where v is 1 to 100. Free (0) and
+// unknown (-1) cells, and cells outside the mask, are left as they are.
+struct TerrainMask {
+  std::shared_ptr<const OccupancyGrid> grid;
+  std::string feature;
+  double from = 0.0, to = 0.0;
+  int lethal_min = 100;
+  nlohmann::json source;  // as a scenario names it: {"yaml": absolute path, "fingerprint", "feature", ...}
+};
+
 struct GeneratorSpec {
   std::string family;  // subway | maze | cave
   std::uint64_t seed = 1;
@@ -46,6 +62,7 @@ struct ScenarioSpec {
   std::vector<Shape> fences;     // block motion, not sight: the LiDAR sees through them
   double terrain_resolution_m = 0.5;
   TerrainFeatures terrain_default;
+  std::vector<TerrainMask> terrain_masks;  // painted before the regions, in order
   std::vector<TerrainRegion> terrain;
   std::optional<GeneratorSpec> generator;  // how it was made, when generated
   // Free area the generator built (m2), computed from its own construction; 0 if hand-written.
@@ -55,11 +72,15 @@ struct ScenarioSpec {
   nlohmann::json source;
 };
 
-// Parses and validates a scenario document. `file` names the origin in error messages.
-ScenarioSpec ParseScenario(const nlohmann::json& doc, const std::string& file);
+// Parses and validates a scenario document. `file` names the origin in error messages; relative
+// map paths (occupancy, terrain masks) are taken from `base_dir` (the current directory when
+// empty). The spec's source names every map by its absolute path and fingerprint, so that a case
+// replays from any directory and refuses a map that changed.
+ScenarioSpec ParseScenario(const nlohmann::json& doc, const std::string& file, const std::string& base_dir = "");
 // Serializes the expanded geometry (no generator), e.g. to save a generated world.
 nlohmann::json ScenarioToJson(const ScenarioSpec& spec);
-// `subway`, `maze`, `cave` (default generator parameters), `maze:SEED`, or a path to a file.
+// `subway`, `maze`, `cave` (default generator parameters), `maze:SEED`, a path to a scenario
+// JSON, or a path to a map_server YAML (.yaml or .yml: the map's world, docs/SIMULATOR.md).
 ScenarioSpec LoadScenario(const std::string& name_or_path);
 // Rebuilds a scenario from its stored source JSON (as kept in logs and cases).
 ScenarioSpec ScenarioFromSource(const nlohmann::json& source, const std::string& origin);

@@ -1,5 +1,7 @@
 #include "sim/terrain.h"
 
+#include "sim/occupancy.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -113,6 +115,25 @@ TerrainField::TerrainField(const ScenarioSpec& spec) {
   default_ = spec.terrain_default;
   features_.assign(grid_.size(), spec.terrain_default);
   lethal_.assign(grid_.size(), 0);
+  for (const auto& mask : spec.terrain_masks) {
+    const OccupancyGrid& g = *mask.grid;
+    for (int y = 0; y < grid_.ny; ++y)
+      for (int x = 0; x < grid_.nx; ++x) {
+        int i = 0, j = 0;
+        if (!g.CellAt(grid_.Center(x, y), i, j)) continue;
+        const int v = g.At(i, j);
+        const std::size_t k = grid_.Index(x, y);
+        if (mask.feature == "lethal") {
+          if (v >= mask.lethal_min) lethal_[k] = 1;
+          continue;
+        }
+        if (v <= 0) continue;
+        const double value = mask.from + (mask.to - mask.from) * v / 100.0;
+        if (mask.feature == "slope_rad") features_[k].slope_rad = value;
+        else if (mask.feature == "step_m") features_[k].step_m = value;
+        else features_[k].roughness_m = value;
+      }
+  }
   for (const auto& region : spec.terrain) {
     const Aabb box = BoundsOf(region.shape);
     const int x0 = std::max(0, grid_.CellX(box.lo.x)), x1 = std::min(grid_.nx - 1, grid_.CellX(box.hi.x));

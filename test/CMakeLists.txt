@@ -4,6 +4,7 @@ add_executable(mldm_tests
   sim/episode_test.cpp
   sim/generators_test.cpp
   sim/input_test.cpp
+  sim/occupancy_test.cpp
   sim/geometry_test.cpp
   sim/rng_test.cpp
   sim/chart_test.cpp
@@ -34,7 +35,7 @@ add_executable(mldm_tests
   search/estimate_test.cpp
   search/robot_system_test.cpp
 )
-target_link_libraries(mldm_tests PRIVATE mldm::search GTest::gtest_main GTest::gmock)
+target_link_libraries(mldm_tests PRIVATE mldm::search GTest::gtest_main GTest::gmock PkgConfig::PNG)
 target_compile_definitions(mldm_tests PRIVATE MLDM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # A hang (processes waiting on each other, say) fails in 5 minutes rather than ctest's 25.
 gtest_discover_tests(mldm_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
@@ -44,6 +45,7 @@ add_test(NAME cli.docs_config COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/docs_
 add_test(NAME cli.estimate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/estimate_test.sh $<TARGET_FILE:mldm-ast>)
 add_test(NAME cli.evaluate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/evaluate_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.stress COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stress_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.maps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/maps_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.regress COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/regress_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.search COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/search_test.sh $<TARGET_FILE:mldm-ast>)
 # 2 MPI ranks on this machine against 1 process (needs mpirun; the build without MPI skips it).

@@ -1,0 +1,7 @@
+image: building-speed.pgm
+resolution: 0.2
+origin: [0.0, 0.0, 0.0]
+negate: 0
+occupied_thresh: 0.99
+free_thresh: 0.01
+mode: scale
