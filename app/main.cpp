@@ -5,6 +5,7 @@
 // regress (the regression suite of cases), estimate and compare (failure probabilities).
 // Bad input: one line, exit 2.
 #include <chrono>
+#include <filesystem>
 #include <functional>
 #include <cstdio>
 #include <iostream>
@@ -25,7 +26,9 @@
 #include "sim/input.h"
 #include "sim/render.h"
 #include "sim/world.h"
+#include "search/case.h"
 #include "search/configuration.h"
+#include "search/viewer.h"
 #include "app/estimate.h"
 #include "app/evaluate.h"
 #include "app/search.h"
@@ -225,6 +228,11 @@ int main(int argc, char** argv) {
   render->add_option("--region", r_region, "Zoom: draw only x0,y0,x1,y1 (metres)");
   render->add_option("--at", r_at, "Draw the episode up to this time (s), with the planner's decision then");
 
+  std::string v_case, v_out;
+  auto* view = app.add_subcommand("view", "Write a robot case's episode viewer: one self-contained HTML page to play it back");
+  view->add_option("case", v_case, "A robot case file (mldm-ast/case@1)")->required();
+  view->add_option("--out,-o", v_out, "The page to write (.html)")->required();
+
   std::string s_scenario, s_out;
   bool s_json = false;
   auto* scenario = app.add_subcommand("scenario", "Describe a scenario; optionally write its expanded geometry as JSON");
@@ -382,6 +390,14 @@ int main(int argc, char** argv) {
     if (compare_cfg->parsed()) return CompareCommand(cc);
     if (render->parsed()) return Render(r_scenario, r_log, r_out, r_title, r_region, r_at);
     if (scenario->parsed()) return Scenario(s_scenario, s_out, s_json);
+    if (view->parsed()) {
+      const search::Case c = search::ReadCase(v_case);
+      const nlohmann::json episode = search::EpisodeViewData(c, v_case);
+      const std::string name = std::filesystem::path(v_case).stem().string();
+      search::WriteViewerPage(v_out, name, {{{{"case", name}, {"kind", c.trace.event_kind}}, episode}});
+      std::printf("wrote %s\n", v_out.c_str());
+      return 0;
+    }
     if (config_cmd->parsed()) {
       Configuration defaults;
       if (c_markdown) {

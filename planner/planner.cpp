@@ -115,6 +115,18 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
   if (s.recording) {
     for (const GraphNode& n : s.irm.nodes())
       if (n.alive && n.kind == NodeKind::kFrontier) d.frontiers.emplace_back(n.p, n.gain_m2);
+    if (s.record_irm) {
+      std::vector<int> index(s.irm.nodes().size(), -1);
+      for (std::size_t k = 0; k < s.irm.nodes().size(); ++k) {
+        const GraphNode& n = s.irm.nodes()[k];
+        if (!n.alive) continue;
+        index[k] = static_cast<int>(d.irm_nodes.size());
+        d.irm_nodes.push_back(n.p);
+      }
+      for (const GraphEdge& e : s.irm.edges())
+        if (e.alive && index[static_cast<std::size_t>(e.a)] >= 0 && index[static_cast<std::size_t>(e.b)] >= 0)
+          d.irm_edges.emplace_back(index[static_cast<std::size_t>(e.a)], index[static_cast<std::size_t>(e.b)]);
+    }
     s.recorded.push_back(d);
   }
   s.last = std::move(d);
@@ -147,6 +159,8 @@ void Planner::StartRecording() {
   state_.recorded.clear();
 }
 
+void Planner::RecordIrmPerCycle(bool on) { state_.record_irm = on; }
+
 namespace {
 nlohmann::json Points(const std::vector<sim::Vec2>& pts) {
   nlohmann::json a = nlohmann::json::array();
@@ -173,6 +187,11 @@ std::vector<nlohmann::json> Planner::LogRecords() const {
     for (const auto& [p, gain] : d.frontiers)
       f.push_back({std::round(p.x * 100) / 100, std::round(p.y * 100) / 100, std::round(gain * 100) / 100});
     out.back()["frontiers"] = std::move(f);
+    if (!d.irm_nodes.empty()) {
+      nlohmann::json edges = nlohmann::json::array();
+      for (const auto& [a, b] : d.irm_edges) edges.push_back({a, b});
+      out.back()["irm"] = {{"nodes", Points(d.irm_nodes)}, {"edges", std::move(edges)}};
+    }
   }
   for (const GraphEdge& e : irm.edges()) {
     const auto& a = irm.nodes()[e.a];

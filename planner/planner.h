@@ -48,6 +48,8 @@ class Planner final : public Controller {
   void DisturbGraph(const GraphDisturbanceStep& step, double now_s) { state_.graph_disturbance.Schedule(step, now_s); }
   const GraphDisturbance& graph_disturbance() const { return state_.graph_disturbance; }
   void StartRecording() override;
+  // Recorded decisions keep the global IRM of their cycle too (the episode viewer's), from now on.
+  void RecordIrmPerCycle(bool on);
   // One "decision" record per cycle, and "overlay" records: the final global IRM (edges,
   // breadcrumbs, frontiers) and the last plan (docs/FORMATS.md).
   std::vector<nlohmann::json> LogRecords() const override;

@@ -135,6 +135,7 @@ struct PlannerState {
   // The latest decision, and every one since StartRecording when recording.
   Decision last;
   bool recording = false;
+  bool record_irm = false;  // each recorded decision keeps the global IRM too
   std::vector<Decision> recorded;
 
   explicit PlannerState(RobotMap m) : map(std::move(m)) {}

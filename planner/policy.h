@@ -36,6 +36,10 @@ struct Decision {
   std::string reason;  // argmax | j_max | d_max | only | committed | none | ... (docs/PLANNER.md)
   PolicyEval local, global;
   std::vector<std::pair<sim::Vec2, double>> frontiers;  // the global IRM's frontier nodes and gains (recorded runs only)
+  // The global IRM then (recorded runs with RecordIrmPerCycle only): its live nodes, and its
+  // live edges as pairs of indices into them.
+  std::vector<sim::Vec2> irm_nodes;
+  std::vector<std::pair<int, int>> irm_edges;
   // The evaluation of the chosen policy (the local one when none was chosen).
   const PolicyEval& Chosen() const { return chosen == PolicyKind::kGlobal ? global : local; }
 };

@@ -15,6 +15,7 @@ add_library(mldm_search
   picture.cpp
   regression.cpp
   report.cpp
+  viewer.cpp
   robot_spec.cpp
   robot_system.cpp
   splitting.cpp

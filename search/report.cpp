@@ -11,6 +11,7 @@
 #include <tbb/task_arena.h>
 
 #include "search/picture.h"
+#include "search/viewer.h"
 #include "sim/input.h"
 
 namespace mldm::search {
@@ -128,6 +129,7 @@ ReportFiles WriteReport(const std::string& dir, const ReportInput& in, int threa
 
   // The pictures: each representative replayed (a robot with recording on) and drawn.
   std::vector<std::string> picture(ranked.size());
+  std::vector<nlohmann::json> episode(ranked.size());  // the viewer's, robot campaigns
   if (pictures > 0) {
     std::error_code ec;
     std::filesystem::create_directories(std::filesystem::path(dir) / "pictures", ec);
@@ -146,6 +148,7 @@ ReportFiles WriteReport(const std::string& dir, const ReportInput& in, int threa
       DrawCase(*system, cs, "cluster " + std::to_string(i + 1), (std::filesystem::path(dir) / file).string(),
                options, /*fit_episode=*/true);
       picture[i] = file;
+      if (in.spec.system.kind == "robot") episode[i] = EpisodeViewData(cs, "search");
     };
     if (threads == 1) {
       for (std::size_t i = 0; i < pictures; ++i) draw(i);
@@ -182,6 +185,9 @@ ReportFiles WriteReport(const std::string& dir, const ReportInput& in, int threa
      << " x " << in.threads << " thread" << (in.threads == 1 ? "" : "s") << ") |\n";
   md << "| this session | " << Fixed(d["timing"]["iterations_per_s"].get<double>(), 2) << " iterations/s, "
      << Fixed(d["timing"]["sim_steps_per_s"].get<double>(), 0) << " simulator steps/s |\n\n";
+  if (s.system.kind == "robot" && pictures > 0)
+    md << "Watch each cluster's episode in [report.html](report.html): a self-contained page that plays it back, "
+          "with the planner's decisions and the disturbances (docs/USAGE.md).\n\n";
   md << "## Clusters\n\n";
   if (ranked.empty()) md << "No failure was found.\n";
   else {
@@ -214,6 +220,25 @@ ReportFiles WriteReport(const std::string& dir, const ReportInput& in, int threa
       md << "![cluster " << i + 1 << "](" << picture[i] << ")\n\n";
     }
     if (pictures < ranked.size()) md << "(Pictures of the " << pictures << " most likely clusters only.)\n";
+  }
+
+  // report.html: the cluster table and the episode viewer of each drawn cluster (robot only).
+  if (s.system.kind == "robot") {
+    std::vector<ViewerEntry> entries;
+    for (std::size_t i = 0; i < ranked.size(); ++i) {
+      if (episode[i].is_null()) continue;
+      const Cluster& c = *ranked[i];
+      const nlohmann::json& cj = d["clusters"][i];
+      entries.push_back({{{"#", static_cast<int>(i + 1)}, {"kind", c.key.kind}, {"place", PlaceText(c.key, s.cell, s.system.kind)},
+                          {"state", StateText(s.system.kind, c.key.state)}, {"log-likelihood", c.best.trace.log_likelihood},
+                          {"count", c.count}, {"t (s)", c.best.time_s},
+                          {"case", cj["case"].is_string() ? cj["case"].get<std::string>() : std::string("not written")}},
+                         std::move(episode[i])});
+    }
+    if (!entries.empty()) {
+      files.html = (std::filesystem::path(dir) / "report.html").string();
+      WriteViewerPage(files.html, "Failure search: " + s.label, entries, {"#", "kind", "place", "state", "log-likelihood", "count", "t (s)", "case"});
+    }
   }
 
   files.markdown = (std::filesystem::path(dir) / "report.md").string();

@@ -38,12 +38,14 @@ ReportInput MakeReportInput(const Checkpoint& checkpoint, const std::vector<Tree
 
 struct ReportFiles {
   std::string markdown, json;
+  std::string html;  // report.html, robot campaigns with at least one cluster drawn
   std::vector<std::string> pictures;
   nlohmann::json doc;  // report.json's document
 };
 
 // Draws the pictures (in parallel over `threads`) and writes report.md and report.json in
-// `dir`, all atomically.
+// `dir`, and for a robot campaign report.html (the clusters' table and episode viewer,
+// search/viewer.h), all atomically.
 ReportFiles WriteReport(const std::string& dir, const ReportInput& input, int threads);
 
 // The document of report.json: {"format", "campaign", "complete", "trees", "partial_trees",

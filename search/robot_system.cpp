@@ -183,7 +183,10 @@ void RobotSystem::Reset(std::uint64_t seed) {
   s.covered_cells = s.episode.state.coverage.covered_cells();
   s.fingerprint = sim::Mix64(seed ^ 0x726F626F74ull);
   *state_ = std::move(s);
-  if (recorder_) recorder_->Start(*world_, *state_->planner, seed, state_->episode.state);
+  if (recorder_) {
+    recorder_->Start(*world_, *state_->planner, seed, state_->episode.state);
+    state_->planner->RecordIrmPerCycle(record_irm_);
+  }
 }
 
 double RobotSystem::Distance() const {
@@ -240,8 +243,10 @@ ast::StepResult RobotSystem::Advance(std::uint64_t action_seed, const ast::Propo
   // Terrain risk: this step's measurement bias; a hidden hazard from now on.
   ep.disturbance.terrain_bias = d.terrain_bias_sigma * values_[kTerrainBias];
   const RareEvents happened = thresholds_.Of(values_);
-  if (happened.hidden_hazard)
+  if (happened.hidden_hazard) {
     ep.disturbance.hidden.push_back({ep.robot.pose.position(), d.hidden_radius_m, d.hidden_underreport});
+    last_hidden_at_ = ep.robot.pose.position();
+  }
   // Localization: this step's odometry errors; a jump of the estimate now.
   ep.disturbance.odometry_speed_error = d.odometry_speed_sigma * values_[kOdometrySpeed];
   ep.disturbance.odometry_turn_bias_rps = d.odometry_turn_sigma * values_[kOdometryTurn];
@@ -262,6 +267,7 @@ ast::StepResult RobotSystem::Advance(std::uint64_t action_seed, const ast::Propo
     g.spurious_at = ep.estimated_pose.position() + sim::Vec2{range * std::cos(bearing), range * std::sin(bearing)};
     g.spurious_gain_m2 = d.spurious_gain_m2;
     g.spurious_life_s = d.spurious_life_s;
+    last_spurious_at_ = g.spurious_at;
   }
   if (g.drop || g.hold_s > 0.0 || g.spurious) s.planner->DisturbGraph(g, now);
 
@@ -310,6 +316,24 @@ ast::StepResult RobotSystem::Advance(std::uint64_t action_seed, const ast::Propo
   return out;
 }
 
+nlohmann::json RobotSystem::DescribeLastDisturbance() const {
+  const DisturbanceParams& d = config_.disturbance;
+  const RareEvents happened = thresholds_.Of(values_);
+  nlohmann::json events = nlohmann::json::array();
+  if (happened.pose_jump)
+    events.push_back({{"kind", "pose_jump"}, {"dx", d.pose_jump_sigma_m * values_[kPoseJumpX]}, {"dy", d.pose_jump_sigma_m * values_[kPoseJumpY]},
+                      {"dtheta", d.pose_jump_sigma_rad * values_[kPoseJumpTheta]}});
+  if (happened.hidden_hazard)
+    events.push_back({{"kind", "hidden_hazard"}, {"x", last_hidden_at_.x}, {"y", last_hidden_at_.y}, {"radius_m", d.hidden_radius_m}});
+  if (happened.graph_drop) events.push_back({{"kind", "graph_drop"}, {"pick", sim::NormalCdf(values_[kGraphDropPick])}});
+  if (happened.graph_delay) events.push_back({{"kind", "graph_delay"}, {"hold_s", d.graph_delay_s}});
+  if (happened.graph_spurious) events.push_back({{"kind", "graph_spurious"}, {"x", last_spurious_at_.x}, {"y", last_spurious_at_.y}});
+  return {{"terrain_bias", d.terrain_bias_sigma * values_[kTerrainBias]},
+          {"odometry_speed", d.odometry_speed_sigma * values_[kOdometrySpeed]},
+          {"odometry_turn_rps", d.odometry_turn_sigma * values_[kOdometryTurn]},
+          {"events", std::move(events)}};
+}
+
 std::shared_ptr<const ast::SimState> RobotSystem::Save() const { return std::make_shared<State>(*state_); }
 
 void RobotSystem::Restore(const ast::SimState& state) {
@@ -332,7 +356,10 @@ std::string RobotSystem::FailureState() const {
   return "none";
 }
 
-void RobotSystem::StartRecording() { recorder_ = std::make_unique<planner::EpisodeRecorder>(); }
+void RobotSystem::StartRecording(bool irm_per_cycle) {
+  recorder_ = std::make_unique<planner::EpisodeRecorder>();
+  record_irm_ = irm_per_cycle;
+}
 
 sim::EpisodeLog RobotSystem::Log() const {
   if (!recorder_) throw std::logic_error("RobotSystem::Log without StartRecording");

@@ -119,6 +119,11 @@ class RobotSystem final : public System {
     return Advance(action_seed, &proposal);
   }
   std::span<const double> LastDisturbance() const override { return values_; }
+  // The last step's disturbance in the world's terms, for the viewer: {"terrain_bias": b,
+  // "odometry_speed": e, "odometry_turn_rps": w, "events": [{"kind": "pose_jump", "dx", "dy",
+  // "dtheta"}, {"kind": "hidden_hazard", "x", "y", "radius_m"}, {"kind": "graph_drop"},
+  // {"kind": "graph_delay", "hold_s"}, {"kind": "graph_spurious", "x", "y"}]}.
+  nlohmann::json DescribeLastDisturbance() const;
   double Distance() const override;
   std::shared_ptr<const ast::SimState> Save() const override;
   void Restore(const ast::SimState& state) override;
@@ -130,8 +135,9 @@ class RobotSystem final : public System {
   const sim::World& world() const { return *world_; }
   const sim::EpisodeState& episode() const;
   const planner::Planner& planner() const;
-  // From the next Reset on, records an episode log (trajectory, decisions, overlays) for render.
-  void StartRecording();
+  // From the next Reset on, records an episode log (trajectory, decisions, overlays) for render;
+  // with irm_per_cycle, each decision record keeps the global IRM of its cycle (the viewer's).
+  void StartRecording(bool irm_per_cycle = false);
   // The log of the episode so far (StartRecording must have been called before its Reset).
   sim::EpisodeLog Log() const;
 
@@ -144,6 +150,8 @@ class RobotSystem final : public System {
   std::unique_ptr<State> state_;
   std::vector<double> values_;
   std::unique_ptr<planner::EpisodeRecorder> recorder_;  // while recording
+  bool record_irm_ = false;
+  sim::Vec2 last_hidden_at_, last_spurious_at_;  // where the last step put them (DescribeLastDisturbance)                             // recorded decisions keep the global IRM
 };
 
 }  // namespace mldm::search

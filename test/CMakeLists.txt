@@ -46,6 +46,7 @@ add_test(NAME cli.estimate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/estimate
 add_test(NAME cli.evaluate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/evaluate_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.stress COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stress_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.maps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/maps_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli.viewer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/viewer_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.regress COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/regress_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.search COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/search_test.sh $<TARGET_FILE:mldm-ast>)
 # 2 MPI ranks on this machine against 1 process (needs mpirun; the build without MPI skips it).
