@@ -381,6 +381,45 @@ TEST(OccupancyWorld, MasksPaintLethalGroundAndFeatures) {
   EXPECT_NEAR(t2.FeaturesAt({2.5, 2.5}).roughness_m, 0.02 + 0.10 * 0.47, 1e-12);
 }
 
+TEST(OccupancyWorld, NegateAndRawMapsOfTheSameRoomGiveTheSameWorld) {
+  // One room with a pillar and an unknown corner, drawn three ways: map_saver's greys; negated
+  // (free black, occupied white, unknown 50: p = 50 / 255 = 0.196, not below free_thresh); and
+  // raw (0 free, 100 occupied, 255 unknown).
+  MapFiles files;
+  auto draw = [](int free, int occupied, int unknown) {
+    std::vector<std::vector<int>> rows(24, std::vector<int>(30, free));
+    for (int k = 0; k < 30; ++k) rows[0][k] = rows[23][k] = occupied;
+    for (int k = 0; k < 24; ++k) rows[k][0] = rows[k][29] = occupied;
+    for (int j = 10; j < 13; ++j)
+      for (int i = 14; i < 17; ++i) rows[j][i] = occupied;
+    for (int j = 1; j < 6; ++j)
+      for (int i = 22; i < 29; ++i) rows[j][i] = unknown;
+    return rows;
+  };
+  files.Pgm("plain.pgm", draw(254, 0, 205));
+  files.Pgm("negated.pgm", draw(0, 254, 50));
+  files.Pgm("raw.pgm", draw(0, 100, 255));
+  files.Yaml("plain.yaml", "image: plain.pgm\nresolution: 0.25\norigin: [0, 0, 0]\n");
+  files.Yaml("negated.yaml", "image: negated.pgm\nresolution: 0.25\norigin: [0, 0, 0]\nnegate: 1\n");
+  files.Yaml("raw.yaml", "image: raw.pgm\nresolution: 0.25\norigin: [0, 0, 0]\nmode: raw\n");
+  const OccupancyGrid plain = LoadOccupancyGrid(files.Path("plain.yaml"));
+  EXPECT_EQ(plain.At(15, 12), 100);  // the pillar: image rows 10..12 are j = 11..13
+  EXPECT_EQ(plain.At(25, 20), -1);   // the unknown corner: image rows 1..5 are j = 18..22
+  EXPECT_EQ(plain.At(5, 5), 0);
+  const ScenarioSpec a = LoadScenario(files.Path("plain.yaml"));
+  for (const char* other : {"negated.yaml", "raw.yaml"}) {
+    EXPECT_EQ(LoadOccupancyGrid(files.Path(other)).value, plain.value) << other;
+    const ScenarioSpec b = LoadScenario(files.Path(other));
+    EXPECT_EQ(b.walls.size(), a.walls.size()) << other;
+    EXPECT_DOUBLE_EQ(b.start.x, a.start.x) << other;
+    EXPECT_DOUBLE_EQ(b.start.y, a.start.y) << other;
+    EXPECT_DOUBLE_EQ(b.stated_free_area_m2, a.stated_free_area_m2) << other;
+  }
+  // 30 x 24 cells; free: 28 x 22 inside the border, less the 3 x 3 pillar and the 7 x 5 corner.
+  EXPECT_DOUBLE_EQ(a.stated_free_area_m2, (28 * 22 - 9 - 35) * 0.0625);
+  EXPECT_EQ(a.walls.size(), 2u);  // the outer loop (round the unknown corner too) and the pillar
+}
+
 TEST(OccupancyWorld, ScaleMapsIntermediateCellsAreRoughGround) {
   MapFiles files;
   std::vector<std::vector<int>> rows(20, std::vector<int>(20, 254));
