@@ -331,6 +331,21 @@ function select(i) {
   ep.disturbances.forEach(function (d, i) {
     if (d.kind === 'hidden_hazard') d.el = el('circle', { cx: d.x, cy: -d.y, r: d.radius_m, fill: 'rgba(106,13,173,0.08)', stroke: COLORS.hidden_hazard, 'stroke-width': 0.06, 'stroke-dasharray': '0.3 0.2' }, layers.marks);
     if (d.kind === 'graph_spurious') d.el = el('rect', { x: d.x - 0.3, y: -d.y - 0.3, width: 0.6, height: 0.6, fill: COLORS.graph_spurious, stroke: '#333', 'stroke-width': 0.04 }, layers.marks);
+    // Every disturbance is also marked where the robot was when it came: a jump as the step of
+    // the estimate away from the truth, the others as a dot.
+    const k = sampleAt(d.t), s = ep.samples;
+    if (k >= 0) {
+      const x = s.x[k], y = s.y[k];
+      d.at = el('g', { class: 'dist-at' }, layers.marks);
+      if (d.kind === 'pose_jump') {
+        el('line', { x1: x, y1: -y, x2: x + d.dx, y2: -(y + d.dy), stroke: COLORS.pose_jump, 'stroke-width': 0.12 }, d.at);
+        el('circle', { cx: x + d.dx, cy: -(y + d.dy), r: 0.18, fill: COLORS.pose_jump }, d.at);
+      } else {
+        el('circle', { cx: x, cy: -y, r: 0.22, fill: COLORS[d.kind], stroke: '#fff', 'stroke-width': 0.04 }, d.at);
+      }
+      el('title', {}, d.at).textContent = d.kind + ' at ' + fmt(d.t, 1) + ' s';
+      d.at.style.display = 'none';
+    }
     if (d.el) d.el.style.display = 'none';
   });
   if (ep.failure) {
@@ -496,8 +511,10 @@ function setTime(t) {
   }
   drawCoverage(now);
   drawDecision(decisionAt(now));
-  for (const d of ep.disturbances)
+  for (const d of ep.disturbances) {
     if (d.el) d.el.style.display = (d.t <= now && (d.kind !== 'graph_spurious' || now < d.t + 30)) ? '' : 'none';
+    if (d.at) d.at.style.display = d.t <= now ? '' : 'none';
+  }
   if (layers.failure) layers.failure.style.display = now >= ep.failure.t - 1e-9 ? '' : 'none';
   layers.cursor.setAttribute('x1', tx(now));
   layers.cursor.setAttribute('x2', tx(now));
