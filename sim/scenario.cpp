@@ -414,6 +414,8 @@ ScenarioSpec LoadScenario(const std::string& name_or_path) {
   const std::filesystem::path path(name_or_path);
   std::string ext = path.extension().string();
   for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (ext == ".pgm" || ext == ".png")
+    throw InputError(name_or_path, "", "", "an image alone is not a map: give the map_server YAML that names it (resolution, origin, ...)");
   if (ext == ".yaml" || ext == ".yml")
     return ParseScenario({{"format", kScenarioFormat}, {"occupancy", {{"yaml", name_or_path}}}}, "--scenario " + name_or_path);
   return ParseScenario(ReadJsonFile(name_or_path), name_or_path, path.parent_path().string());

@@ -77,6 +77,7 @@ expect_error "no free cell" "the map has no free cell" -- explore --scenario "$t
 expect_error "not an image" "junk.pgm: not a PGM (P5 or P2) or PNG image" -- explore --scenario "$tmp/site/junk.yaml"
 expect_error "too large" "more cells than the limit of 25000000" -- explore --scenario "$tmp/site/huge.yaml"
 printf 'image: [a\n' >"$tmp/site/broken.yaml"
+expect_error "an image instead of its YAML" "give the map_server YAML" -- explore --scenario "$tmp/site/rooms.pgm"
 expect_error "broken YAML" "broken.yaml: not valid YAML" -- explore --scenario "$tmp/site/broken.yaml"
 echo '{"format": "mldm-ast/scenario@1", "occupancy": {"yaml": "rooms.yaml"}, "walls": []}' >"$tmp/site/walls.json"
 expect_error "walls with a map" "field 'walls'" -- explore --scenario "$tmp/site/walls.json"
