@@ -21,8 +21,15 @@ Mcts::Mcts(Simulation& sim, const SolverConfig& config)
   Node root;
   root.step.distance = sim_.Distance();
   root.snapshot = sim_.Save();
+  stored_bytes_ = static_cast<std::int64_t>(root.snapshot->Bytes());
   nodes_.push_back(std::move(root));
   stored_snapshots_ = 1;
+}
+
+bool Mcts::MayStore() const {
+  if (stored_snapshots_ > config_.mcts.max_snapshots) return false;
+  const double cap = config_.mcts.max_snapshot_mb * config_.mcts.snapshot_share * 1048576.0;
+  return config_.mcts.max_snapshot_mb <= 0.0 || static_cast<double>(stored_bytes_) < cap;
 }
 
 void Mcts::LoadState(std::size_t node) {
@@ -45,9 +52,10 @@ std::size_t Mcts::Expand(std::size_t parent) {
   child.step = progress_.Step(sim_, child.action);
   child.terminal = progress_.EndsEpisode(child.step, static_cast<std::size_t>(child.depth));
   // A terminal node is never stepped from, so its state is never needed.
-  if (!child.terminal && stored_snapshots_ <= config_.mcts.max_snapshots) {
+  if (!child.terminal && MayStore()) {
     child.snapshot = sim_.Save();
     ++stored_snapshots_;
+    stored_bytes_ += static_cast<std::int64_t>(child.snapshot->Bytes());
   }
   const std::size_t index = nodes_.size();
   nodes_.push_back(std::move(child));
@@ -156,6 +164,7 @@ SolverResult Mcts::Run() {
   SolverResult result = progress_.Result();
   result.stats.tree_nodes = static_cast<std::int64_t>(nodes_.size());
   result.stats.stored_snapshots = stored_snapshots_;
+  result.stats.stored_snapshot_bytes = stored_bytes_;
   return result;
 }
 

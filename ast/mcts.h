@@ -68,6 +68,8 @@ class Mcts {
   sim::Rng rng_;
   std::vector<Node> nodes_;
   std::int64_t stored_snapshots_ = 0;
+  std::int64_t stored_bytes_ = 0;  // their SimState::Bytes
+  bool MayStore() const;
   std::vector<std::size_t> path_;         // the current iteration's nodes, root first
   std::vector<std::size_t> replay_path_;  // LoadState's nodes without a snapshot
   std::vector<std::uint64_t> rollout_actions_;

@@ -42,6 +42,10 @@ struct StepResult {
 class SimState {
  public:
   virtual ~SimState() = default;
+  // The bytes this snapshot holds of its own (beyond what it shares with earlier snapshots), as
+  // best the system can tell; the MCTS memory cap ast.mcts.max_snapshot_mb adds them up. 0 (the
+  // default): unknown, so only the count cap ast.mcts.max_snapshots applies.
+  virtual std::size_t Bytes() const { return 0; }
 };
 
 // A simulation for AST. The contract the solvers rely on:

@@ -24,6 +24,8 @@ void RegisterSolverConfig(sim::ConfigRegistry& r, SolverConfig& c, const std::st
   r.Add(k + "mcts.c", &c.mcts.c, 0, 1e12, "UCB1 exploration constant (reward units)");
   r.Add(k + "mcts.max_depth", &c.mcts.max_depth, 1, 1000000, "tree depth; rollouts continue below it");
   r.Add(k + "mcts.max_snapshots", &c.mcts.max_snapshots, 0, 1000000000, "memory cap: nodes that store a snapshot (beyond: replay)");
+  r.Add(k + "mcts.max_snapshot_mb", &c.mcts.max_snapshot_mb, 0.0, 1e7,
+        "memory cap: megabytes of snapshots, for all of a process's trees together (beyond: replay; 0: no byte cap)");
   r.Add(k + "cem.population", &c.cem.population, 2, 10000000, "episodes per generation");
   r.Add(k + "cem.elite_fraction", &c.cem.elite_fraction, 1e-6, 1, "share of a generation the proposal is fitted to");
   r.Add(k + "cem.smoothing", &c.cem.smoothing, 0.01, 1, "weight of the new fit against the old proposal");
@@ -90,6 +92,7 @@ nlohmann::json ToJson(const SolverResult& result) {
             {"best_over_time", best},
             {"tree_nodes", s.tree_nodes},
             {"stored_snapshots", s.stored_snapshots},
+            {"stored_snapshot_bytes", s.stored_snapshot_bytes},
             {"wall_seconds", s.wall_seconds}}}};
 }
 

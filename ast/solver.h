@@ -41,6 +41,12 @@ struct MctsParams {
   // none, and loading one restores the nearest ancestor's snapshot and replays the actions
   // from there (the same results, more steps). Memory is about this times a snapshot's size.
   int max_snapshots = 100000;
+  // The memory cap in bytes: once the snapshots a tree holds add up to this many megabytes
+  // (SimState::Bytes), new nodes keep none, as above. It is for all the trees a process runs at
+  // once: a campaign gives each of its threads' trees an equal share (snapshot_share). The
+  // results never depend on it: a node without a snapshot is replayed exactly.
+  double max_snapshot_mb = 4096.0;
+  double snapshot_share = 1.0;  // of max_snapshot_mb this tree may use (set by the caller, not a parameter)
 };
 
 // The cross-entropy method over Gaussian proposals (docs/AST.md).
@@ -92,6 +98,7 @@ struct Stats {
   std::vector<BestPoint> best_over_time;  // the best failure log-likelihood, each time it improved
   std::int64_t tree_nodes = 0;        // MCTS: nodes in the tree (0 for the other solvers)
   std::int64_t stored_snapshots = 0;  // MCTS: nodes holding a snapshot, the root included
+  std::int64_t stored_snapshot_bytes = 0;  // MCTS: their SimState::Bytes, added up
   double wall_seconds = 0.0;          // the only figure that is not repeatable
 };
 

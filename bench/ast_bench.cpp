@@ -159,6 +159,10 @@ void BM_RobotMctsIterationAtDepth(benchmark::State& state) {
   for (auto _ : state) mcts.Iterate();
   state.SetItemsProcessed(state.iterations());
   if (state.range(1) && snapshots > 1) state.counters["kb_per_snapshot"] = growth * 1024.0 / static_cast<double>(snapshots - 1);
+  double accounted = 0.0;
+  for (std::size_t i = 1; i < mcts.nodes().size(); ++i)
+    if (mcts.nodes()[i].snapshot) accounted += static_cast<double>(mcts.nodes()[i].snapshot->Bytes());
+  if (state.range(1) && snapshots > 1) state.counters["accounted_kb_per_snapshot"] = accounted / 1024.0 / static_cast<double>(snapshots - 1);
   state.counters["chain_depth"] = mcts.nodes().back().depth;
   state.SetLabel(state.range(1) ? "snapshots" : "replay from the root");
 }

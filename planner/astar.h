@@ -35,6 +35,10 @@ class CostGrid {
            const CostParams& params, sim::Vec2 lo, sim::Vec2 hi);
 
   const sim::GridSpec& grid() const { return grid_; }  // the window, same resolution as the map
+  std::size_t Bytes() const {
+    return sizeof(*this) + (cost_.capacity() + risk_.capacity() + clearance_m_.capacity() + padded_.capacity()) * sizeof(float) +
+           moves_.capacity();
+  }
   float Cost(int ix, int iy) const { return cost_[grid_.Index(ix, iy)]; }
   bool Blocked(int ix, int iy) const { return !grid_.Contains(ix, iy) || !std::isfinite(Cost(ix, iy)); }
   bool BlockedAt(sim::Vec2 p) const { return Blocked(grid_.CellX(p.x), grid_.CellY(p.y)); }

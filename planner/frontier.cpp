@@ -194,7 +194,7 @@ std::vector<Frontier> FrontierCache::Extract(const RobotMap& map, const Frontier
     m.grid = g;
     m.occupied_logodds = mp.occupied_logodds;
     m.free_logodds = mp.free_logodds;
-    m.marks.assign(g.size(), 0);
+    m.marks = sim::TiledGrid<std::uint8_t, 4>(g.nx, g.ny, 0);
     m.stamps.assign(static_cast<std::size_t>(rx) * ry, kNoStamp);
     m.gains.clear();
   }
@@ -212,10 +212,14 @@ std::vector<Frontier> FrontierCache::Extract(const RobotMap& map, const Frontier
       const int cx0 = std::max(0, x * R - 1), cx1 = std::min(g.nx - 1, x * R + R);
       const int cy0 = std::max(0, y * R - 1), cy1 = std::min(g.ny - 1, y * R + R);
       for (int cy = cy0; cy <= cy1; ++cy)
-        for (int cx = cx0; cx <= cx1; ++cx) m.marks[g.Index(cx, cy)] = IsFrontierCell(map, cx, cy, map_source);
+        for (int cx = cx0; cx <= cx1; ++cx) {
+          const std::uint8_t mark = IsFrontierCell(map, cx, cy, map_source);
+          if (m.marks.Get(cx, cy) != mark) m.marks.Mutable(cx, cy) = mark;  // untouched tiles stay shared
+        }
     }
   thread_local std::vector<std::uint8_t> work;
-  work = m.marks;
+  work.resize(g.size());
+  for (int y = 0; y < g.ny; ++y) m.marks.CopyRow(0, g.nx - 1, y, work.data() + static_cast<std::size_t>(y) * g.nx);
   // A gain depends only on the cells within its radius (the view lines run inside it): one from
   // the last extraction at the same goal is still exact when no region there has changed.
   const int r = static_cast<int>(std::ceil(params.gain_radius_m / g.resolution_m));
@@ -243,6 +247,16 @@ std::vector<Frontier> FrontierCache::Extract(const RobotMap& map, const Frontier
   std::vector<Frontier> out = Cluster(g, params, work, 0, 0, g.nx, g.ny, gain);
   m.gains = std::move(gains);
   return out;
+}
+
+std::size_t FrontierCache::OwnBytes(long holders) const {
+  std::size_t b = 0;
+  for (const auto* slot : {&coverage_, &map_}) {
+    if (!*slot || slot->use_count() != holders) continue;
+    const Memory& m = **slot;
+    b += sizeof(Memory) + m.stamps.capacity() * sizeof(std::uint64_t) + m.gains.capacity() * sizeof(m.gains[0]) + m.marks.OwnBytes(1);  // the tiles only this memory holds
+  }
+  return b;
 }
 
 }  // namespace mldm::planner

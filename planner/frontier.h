@@ -50,6 +50,9 @@ std::vector<Frontier> ExtractFrontiers(const RobotMap& map, const FrontierParams
 class FrontierCache {
  public:
   std::vector<Frontier> Extract(const RobotMap& map, const FrontierParams& params);
+  // The bytes a copy holds of its own (sim::TiledGrid::OwnBytes): a memory held by `holders`
+  // caches only is counted whole but for the tiles it shares.
+  std::size_t OwnBytes(long holders) const;
 
  private:
   static constexpr std::uint64_t kNoStamp = std::numeric_limits<std::uint64_t>::max();
@@ -57,7 +60,7 @@ class FrontierCache {
     sim::GridSpec grid;  // of the map the marks are of
     int occupied_logodds = 0, free_logodds = 0;
     std::vector<std::uint64_t> stamps;  // each region's stamp when last examined
-    std::vector<std::uint8_t> marks;    // 1: a frontier cell
+    sim::TiledGrid<std::uint8_t, 4> marks;  // 1: a frontier cell (tiled: a copy shares the unchanged tiles)
     double gain_radius_m = 0.0;
     std::vector<std::pair<std::size_t, double>> gains;  // the last extraction's gains by goal cell
   };

@@ -63,6 +63,10 @@ class RobotMap {
   int regions_x() const { return regions_x_; }
   int regions_y() const { return regions_y_; }
   std::uint64_t RegionStamp(int rx, int ry) const { return region_stamp_[static_cast<std::size_t>(ry) * regions_x_ + rx]; }
+  // The bytes a copy holds of its own (sim::TiledGrid::OwnBytes): tiles held by `holders` maps.
+  std::size_t OwnBytes(long holders) const {
+    return logodds_.OwnBytes(holders) + seen_.OwnBytes(holders) + region_stamp_.capacity() * sizeof(std::uint64_t);
+  }
   // Cells known (free or occupied): a measure of explored area.
   std::size_t known_cells() const { return known_count_; }
 

@@ -69,7 +69,7 @@ void LiveTree::Clear() {
 }
 
 TreeResult RunTree(const CampaignSpec& spec, System& system, std::int64_t tree, const std::atomic<bool>& stop,
-                   LiveTree* live) {
+                   LiveTree* live, double snapshot_share) {
   Collector collector(system, spec.cell, tree);
   ast::SolverConfig config = spec.solver_config;
   config.seed = TreeSeed(spec.seed, tree);
@@ -77,6 +77,7 @@ TreeResult RunTree(const CampaignSpec& spec, System& system, std::int64_t tree, 
   const std::int64_t budget = TreeIterations(spec, tree);
   config.budget = {static_cast<int>(budget), 0, 0.0};
   config.top_k = 1;  // the collector keeps every failure; the solver's own list is not used
+  config.mcts.snapshot_share = snapshot_share;
   config.monitor = [&](const ast::Stats& s) {
     if (live) {
       live->iterations.store(s.iterations, std::memory_order_relaxed);

@@ -82,9 +82,10 @@ struct LiveTree {
 
 // Runs tree `tree` of the campaign on `system` (which it resets): a pure function of the spec
 // and the index, unless `stop` (polled between iterations) ends it early, which leaves it
-// incomplete. `live`, if given, is updated as it goes.
+// incomplete. `live`, if given, is updated as it goes. The tree may hold `snapshot_share` of
+// the MCTS memory cap ast.mcts.max_snapshot_mb (1 / the trees run at once; results do not depend on it).
 TreeResult RunTree(const CampaignSpec& spec, System& system, std::int64_t tree, const std::atomic<bool>& stop,
-                   LiveTree* live = nullptr);
+                   LiveTree* live = nullptr, double snapshot_share = 1.0);
 
 // The merged result of a set of completed trees: a function of that set alone.
 struct CampaignState {

@@ -182,7 +182,7 @@ class CampaignSession {
             if (!system) system = factory_.Make();
             const int slot = std::clamp(tbb::this_task_arena::current_thread_index(), 0, threads_);
             LiveTree* lt = live_[static_cast<std::size_t>(slot)].get();
-            TreeResult r = RunTree(spec_, *system, i, stop_, lt);
+            TreeResult r = RunTree(spec_, *system, i, stop_, lt, 1.0 / threads_);
             std::lock_guard<std::mutex> lock(mu_);
             lt->Clear();
             --running_;

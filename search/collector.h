@@ -78,6 +78,11 @@ class Collector final : public ast::Simulation {
     std::vector<std::uint64_t> actions;
     std::vector<double> log_likelihoods;
     std::vector<ast::Proposal> proposals;
+    std::size_t Bytes() const override {
+      std::size_t b = inner->Bytes() + actions.capacity() * sizeof(std::uint64_t) + log_likelihoods.capacity() * sizeof(double);
+      for (const auto& p : proposals) b += sizeof(p) + (p.mean.capacity() + p.stddev.capacity()) * sizeof(double);
+      return b;
+    }
   };
 
   // Keeps the step in the trace being built; at a failure, clusters it.

@@ -149,7 +149,33 @@ struct RobotSystem::State : ast::SimState {
   int most_switches = 0;
   EventInfo event;
   int event_kind = -1;
+  std::size_t bytes = 0;  // a snapshot's own bytes, set by Save
+  std::size_t Bytes() const override { return bytes; }
 };
+
+namespace {
+template <typename T>
+std::size_t VectorBytes(const std::vector<T>& v) { return v.capacity() * sizeof(T); }
+
+// A snapshot's own bytes, just after it was copied from the live state: the grid tiles only the
+// two of them hold (written since the last snapshot), every grid's tile pointers, and the
+// vectors a copy duplicates.
+std::size_t OwnBytes(const RobotSystem::State& s) {
+  const sim::EpisodeState& ep = s.episode.state;
+  std::size_t b = sizeof(s) + VectorBytes(ep.scan) + VectorBytes(ep.events) + VectorBytes(ep.disturbance.hidden);
+  b += ep.coverage.cells().OwnBytes(2) + ep.terrain_belief.cells().OwnBytes(2);
+  const planner::PlannerState& p = s.planner->state();
+  b += p.map.OwnBytes(2) + p.frontiers.OwnBytes(2);
+  // The cost grid of the latest planning cycle, unless an earlier snapshot holds it too.
+  if (p.plan.costs && p.plan.costs.use_count() == 2) b += p.plan.costs->Bytes();
+  b += VectorBytes(p.irm.nodes()) + VectorBytes(p.irm.edges());
+  for (const auto& e : p.irm.edges()) b += VectorBytes(e.via);
+  b += VectorBytes(p.plan.path) + VectorBytes(p.plan.local_plan) + VectorBytes(p.progress.target_time);
+  b += VectorBytes(p.avoid.blacklist) + VectorBytes(p.avoid.failures) + VectorBytes(p.avoid.nogo);
+  b += s.switch_times.size() * sizeof(double);
+  return b;
+}
+}  // namespace
 
 RobotSystem::RobotSystem(sim::ScenarioSpec scenario, const RobotSystemConfig& config)
     : RobotSystem(std::make_shared<const sim::World>(std::move(scenario), config.sim), config) {}
@@ -334,7 +360,11 @@ nlohmann::json RobotSystem::DescribeLastDisturbance() const {
           {"events", std::move(events)}};
 }
 
-std::shared_ptr<const ast::SimState> RobotSystem::Save() const { return std::make_shared<State>(*state_); }
+std::shared_ptr<const ast::SimState> RobotSystem::Save() const {
+  auto s = std::make_shared<State>(*state_);
+  s->bytes = OwnBytes(*s);
+  return s;
+}
 
 void RobotSystem::Restore(const ast::SimState& state) {
   const auto* s = dynamic_cast<const State*>(&state);

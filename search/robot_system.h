@@ -141,8 +141,9 @@ class RobotSystem final : public System {
   // The log of the episode so far (StartRecording must have been called before its Reset).
   sim::EpisodeLog Log() const;
 
+  struct State;  // the snapshot's type (defined in robot_system.cpp)
+
  private:
-  struct State;
   ast::StepResult Advance(std::uint64_t action_seed, const ast::Proposal* proposal);
   std::shared_ptr<const sim::World> world_;
   RobotSystemConfig config_;

@@ -90,6 +90,14 @@ class TiledGrid {
     return static_cast<std::size_t>(std::count_if(tiles_.begin(), tiles_.end(), [](const auto& t) { return t != nullptr; }));
   }
   static constexpr std::size_t TileBytes() { return sizeof(Tile); }
+  // The bytes a copy of this grid holds of its own: its tile pointers, and the tiles held by
+  // exactly `holders` grids (called on a snapshot just taken, holders 2: the tiles it shares only
+  // with the live grid it was copied from, so the ones no earlier snapshot holds).
+  std::size_t OwnBytes(long holders) const {
+    std::size_t own = 0;
+    for (const auto& t : tiles_) own += (t && t.use_count() == holders) ? 1 : 0;
+    return own * sizeof(Tile) + tiles_.capacity() * sizeof(std::shared_ptr<Tile>);
+  }
 
   bool ContentEquals(const TiledGrid& o) const {
     if (nx_ != o.nx_ || ny_ != o.ny_) return false;

@@ -54,12 +54,12 @@ class TerrainBelief {
   float CachedRisk(int ix, int iy) const { return cells_.Get(ix, iy).risk; }
   const TerrainSensorParams& params() const { return params_; }
 
-  const TiledGrid<FeatureBelief>& cells() const { return cells_; }
+  const TiledGrid<FeatureBelief, 4>& cells() const { return cells_; }
 
  private:
   GridSpec grid_;
   TerrainSensorParams params_;
-  TiledGrid<FeatureBelief> cells_;
+  TiledGrid<FeatureBelief, 4> cells_;
 };
 
 }  // namespace mldm::sim
