@@ -52,9 +52,6 @@ Setup MakeSetup(const SystemArgs& a) {
   if (kind != "robot") throw sim::InputError("--system", "", kind, "expected walk1d or robot");
   if (a.scenario.empty()) throw sim::InputError("--scenario", "", "", "give a scenario (or --system walk1d)");
   Configuration config;
-  // A robot snapshot is about 100 KB (docs/PERFORMANCE.md): the generic cap of 100000 would
-  // allow some 10 GB, so robot searches cap at 20000 (about 2 GB) unless told otherwise.
-  s.solver.mcts.max_snapshots = 20000;
   ast::RegisterSolverConfig(config.registry, s.solver);
   if (!a.planner.empty()) config.registry.Set("planner.kind=" + a.planner);
   config.Load(a.config, a.sets);

@@ -174,6 +174,8 @@ int Stress(const StressArgs& a) {
                             {"iterations", s.iterations},
                             {"sim_steps", s.sim_steps},
                             {"replay_steps", s.replay_steps},
+                            {"stored_snapshots", s.stored_snapshots},
+                            {"stored_snapshot_bytes", s.stored_snapshot_bytes},
                             {"tree_nodes", s.tree_nodes},
                             {"wall_seconds", s.wall_seconds},
                             {"best_over_time", best_over_time},

@@ -56,6 +56,7 @@ class Walk1d final : public Simulation {
     double max_abs_x = 0.0;
     int t = 0;
     double last_step = 0.0;  // the last disturbance w_t
+    std::size_t Bytes() const override { return sizeof(State); }
   };
   StepResult Advance(std::uint64_t action_seed, const Proposal* proposal);
 

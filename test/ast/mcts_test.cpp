@@ -99,6 +99,22 @@ TEST(Mcts, AMemoryCapReplaysFromTheNearestSnapshotWithTheSameResult) {
   EXPECT_GT(without_snapshots.stats.replay_steps, with_cap.stats.replay_steps);
   testing::ExpectSameSearch(uncapped, with_cap, false);
   testing::ExpectSameSearch(uncapped, without_snapshots, false);
+  // The byte cap: snapshots of sizeof(State) bytes each, stored until they add up to the cap.
+  c.mcts.max_snapshots = 1000000;
+  const double one = static_cast<double>(uncapped.stats.stored_snapshot_bytes) / static_cast<double>(uncapped.stats.stored_snapshots);
+  c.mcts.max_snapshot_mb = 30.5 * one / 1048576.0;  // room for 31 (the root's among them)
+  Walk1d bytes_sim;
+  const SolverResult byte_capped = Mcts(bytes_sim, c).Run();
+  EXPECT_GT(one, 0.0);
+  EXPECT_EQ(byte_capped.stats.stored_snapshots, 31);
+  EXPECT_EQ(byte_capped.stats.stored_snapshot_bytes, static_cast<std::int64_t>(31 * one));
+  EXPECT_GT(byte_capped.stats.replay_steps, 0);
+  testing::ExpectSameSearch(uncapped, byte_capped, false);
+  // Half of the cap for this tree (a campaign's share) stores half as many.
+  c.mcts.max_snapshot_mb = 61.0 * one / 1048576.0;
+  c.mcts.snapshot_share = 0.5;
+  Walk1d share_sim;
+  EXPECT_EQ(Mcts(share_sim, c).Run().stats.stored_snapshots, 31);
   // The same tree, and the same state loaded for its deepest node.
   ASSERT_EQ(free.nodes().size(), none.nodes().size());
   std::size_t deepest = 0;
