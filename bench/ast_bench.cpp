@@ -169,4 +169,31 @@ void BM_RobotMctsIterationAtDepth(benchmark::State& state) {
 BENCHMARK(BM_RobotMctsIterationAtDepth)->Args({10, 1})->Args({50, 1})->Args({100, 1})->Iterations(30)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RobotMctsIterationAtDepth)->Args({10, 0})->Args({50, 0})->Args({100, 0})->Iterations(5)->Unit(benchmark::kMillisecond);
 
+// Save and Restore of the robot's state: MLDM on the cave (seed 1) after range(0) nominal AST
+// steps of a second. Save copies the state (its grids share their tiles with the live one);
+// Restore copies a snapshot back. Reported: the snapshot's own bytes (SimState::Bytes) just
+// after a step, what the memory cap counts.
+void BM_RobotSaveRestore(benchmark::State& state) {
+  search::RobotSystemConfig rc;
+  rc.stress.horizon_s = 1000.0;
+  search::RobotSystem robot(sim::LoadScenario("cave"), rc);
+  robot.Reset(1);
+  for (int i = 0; i < state.range(0); ++i) robot.Step(0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(i + 1));
+  const auto before = robot.Save();
+  robot.Step(12345);
+  const auto after = robot.Save();  // holds what the step wrote
+  const bool save = state.range(1) != 0;
+  for (auto _ : state) {
+    if (save) {
+      benchmark::DoNotOptimize(robot.Save());
+    } else {
+      robot.Restore(*after);
+    }
+  }
+  state.counters["own_kb"] = static_cast<double>(after->Bytes()) / 1024.0;
+  state.SetLabel(save ? "Save" : "Restore");
+  (void)before;
+}
+BENCHMARK(BM_RobotSaveRestore)->Args({10, 1})->Args({10, 0})->Args({100, 1})->Args({100, 0})->Unit(benchmark::kMicrosecond);
+
 }  // namespace
