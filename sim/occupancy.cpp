@@ -50,7 +50,7 @@ RawImage ReadPgm(const std::string& path, const std::string& bytes, const MapLim
   auto skip_space = [&] {
     while (at < bytes.size()) {
       if (bytes[at] == '#') {
-        while (at < bytes.size() && bytes[at] != '\n') ++at;
+        while (at < bytes.size() && bytes[at] != '\n' && bytes[at] != '\r') ++at;
       } else if (std::isspace(static_cast<unsigned char>(bytes[at]))) {
         ++at;
       } else {
@@ -63,8 +63,8 @@ RawImage ReadPgm(const std::string& path, const std::string& bytes, const MapLim
     std::int64_t v = 0;
     const std::size_t start = at;
     while (at < bytes.size() && std::isdigit(static_cast<unsigned char>(bytes[at])) && at - start < 12) v = v * 10 + (bytes[at++] - '0');
-    if (at == start) throw InputError(path, field, "", "expected a decimal number in the PGM header");
-    if (at < bytes.size() && std::isdigit(static_cast<unsigned char>(bytes[at]))) throw InputError(path, field, "", "number too long in the PGM header");
+    if (at == start) throw InputError(path, field, "", "expected a decimal number");
+    if (at < bytes.size() && std::isdigit(static_cast<unsigned char>(bytes[at]))) throw InputError(path, field, "", "number too long");
     return v;
   };
   const bool binary = bytes[1] == '5';
@@ -98,7 +98,7 @@ RawImage ReadPgm(const std::string& path, const std::string& bytes, const MapLim
     for (std::size_t k = 0; k < count; ++k) {
       skip_space();
       if (at >= bytes.size()) throw InputError(path, "pixels", std::to_string(k), "the image is truncated: " + std::to_string(count) + " pixels expected");
-      img.data[k] = scaled(number("pixel"), k);
+      img.data[k] = scaled(number(("pixel " + std::to_string(k)).c_str()), k);
     }
   }
   return img;
@@ -207,13 +207,18 @@ double YamlNumber(const YAML::Node& n, const std::string& file, const std::strin
 
 }  // namespace
 
-RawImage ReadImage(const std::string& path, const MapLimits& limits) {
-  const std::string bytes = ReadWholeFile(path, limits.max_file_bytes, "image");
+namespace {
+RawImage DecodeImage(const std::string& path, const std::string& bytes, const MapLimits& limits) {
   if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '2')) return ReadPgm(path, bytes, limits);
   static const unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
   if (bytes.size() >= 8 && std::equal(kPngSignature, kPngSignature + 8, reinterpret_cast<const unsigned char*>(bytes.data())))
     return ReadPng(path, bytes, limits);
   throw InputError(path, "", "", "not a PGM (P5 or P2) or PNG image");
+}
+}  // namespace
+
+RawImage ReadImage(const std::string& path, const MapLimits& limits) {
+  return DecodeImage(path, ReadWholeFile(path, limits.max_file_bytes, "image"), limits);
 }
 
 MapMeta ReadMapYaml(const std::string& yaml_path, const MapLimits& limits) {
@@ -228,8 +233,11 @@ MapMeta ReadMapYaml(const std::string& yaml_path, const MapLimits& limits) {
   }
   if (!doc.IsMap()) throw InputError(yaml_path, "", "", "expected a mapping of map_server fields (image, resolution, origin, ...)");
   MapMeta meta;
+  std::vector<std::string> keys;
   for (const auto& kv : doc) {
-    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "?";
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "(a key that is not a scalar)";
+    if (std::find(keys.begin(), keys.end(), key) != keys.end()) throw InputError(yaml_path, key, "", "given twice");
+    keys.push_back(key);
     static const char* const kKnown[] = {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"};
     if (std::find_if(std::begin(kKnown), std::end(kKnown), [&](const char* k) { return key == k; }) == std::end(kKnown))
       throw InputError(yaml_path, key, "", "unknown field (expected image, resolution, origin, negate, occupied_thresh, free_thresh, mode)");
@@ -249,6 +257,7 @@ MapMeta ReadMapYaml(const std::string& yaml_path, const MapLimits& limits) {
   if (!origin.IsSequence() || origin.size() != 3) throw InputError(yaml_path, "origin", YamlScalarText(origin), "expected [x, y, yaw]");
   meta.origin = {YamlNumber(origin[0], yaml_path, "origin[0]"), YamlNumber(origin[1], yaml_path, "origin[1]"),
                  YamlNumber(origin[2], yaml_path, "origin[2]")};
+  if (std::fabs(meta.origin.theta) > 1000.0) throw InputError(yaml_path, "origin[2]", std::to_string(meta.origin.theta), "expected a yaw within 1000 rad");
   if (std::fabs(meta.origin.x) > 5000.0 || std::fabs(meta.origin.y) > 5000.0)
     throw InputError(yaml_path, "origin", std::to_string(meta.origin.x) + ", " + std::to_string(meta.origin.y), "more than 5 km from 0");
   if (doc["negate"]) {
@@ -295,7 +304,9 @@ int ClassifyPixel(const std::uint8_t* px, int channels, const MapMeta& meta) {
   if (p > meta.occupied_thresh) return 100;
   if (p < meta.free_thresh) return 0;
   if (meta.mode == MapMode::kTrinary) return -1;
-  return static_cast<int>(std::lround(99.0 * (p - meta.free_thresh) / (meta.occupied_thresh - meta.free_thresh)));
+  // As ROS 1's map_server computes it (1 + 98 ratio, truncated): always 1 to 99, neither free
+  // nor occupied.
+  return static_cast<int>(1.0 + 98.0 * (p - meta.free_thresh) / (meta.occupied_thresh - meta.free_thresh));
 }
 
 Vec2 OccupancyGrid::CellCenter(int i, int j) const {
@@ -327,33 +338,47 @@ void OccupancyGrid::Bounds(Vec2& lo, Vec2& hi) const {
   }
 }
 
-std::uint64_t FileFingerprint(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+std::uint64_t BytesFingerprint(const std::string& bytes) {
   std::uint64_t h = 0x9E3779B97F4A7C15ull;
-  char buf[1 << 16];
-  while (in) {
-    in.read(buf, sizeof buf);
-    const std::streamsize n = in.gcount();
-    for (std::streamsize k = 0; k < n; k += 8) {
-      std::uint64_t word = 0;
-      for (std::streamsize b = k; b < std::min(n, k + 8); ++b) word = (word << 8) | static_cast<unsigned char>(buf[b]);
-      h = Mix64(h ^ word);
-    }
-    h = Mix64(h ^ static_cast<std::uint64_t>(n));
+  const std::size_t n = bytes.size();
+  for (std::size_t k = 0; k < n; k += 8) {
+    std::uint64_t word = 0;
+    for (std::size_t b = k; b < std::min(n, k + 8); ++b) word = (word << 8) | static_cast<unsigned char>(bytes[b]);
+    h = Mix64(h ^ word);
   }
-  return h;
+  return Mix64(h ^ static_cast<std::uint64_t>(n));
 }
 
 OccupancyGrid LoadOccupancyGrid(const std::string& yaml_path, const MapLimits& limits) {
+  const std::string yaml_bytes = ReadWholeFile(yaml_path, limits.max_yaml_bytes, "map YAML");
   const MapMeta meta = ReadMapYaml(yaml_path, limits);
-  const RawImage img = ReadImage(meta.image_path, limits);
+  std::string image_bytes;
+  RawImage img;
+  try {
+    image_bytes = ReadWholeFile(meta.image_path, limits.max_file_bytes, "image");
+    img = DecodeImage(meta.image_path, image_bytes, limits);
+  } catch (const InputError& e) {
+    throw InputError(yaml_path, "image", meta.image, e.what());
+  }
   OccupancyGrid g;
   g.width = img.width;
   g.height = img.height;
   g.resolution_m = meta.resolution_m;
   g.origin = meta.origin;
-  const double extent = std::max(img.width, img.height) * meta.resolution_m;
-  if (extent > 5000.0) throw InputError(yaml_path, "resolution", std::to_string(meta.resolution_m), "the map is larger than 5 km");
+  {
+    // The world holds the grid's rotated box and a cell more each way: at most 5 km across.
+    OccupancyGrid box;
+    box.width = img.width;
+    box.height = img.height;
+    box.resolution_m = meta.resolution_m;
+    box.origin = meta.origin;
+    Vec2 lo, hi;
+    box.Bounds(lo, hi);
+    const double extent = std::max(hi.x - lo.x, hi.y - lo.y) + 2.0 * meta.resolution_m;
+    if (extent > 5000.0)
+      throw InputError(yaml_path, "resolution", std::to_string(meta.resolution_m),
+                       "the map is " + std::to_string(static_cast<long>(extent)) + " m across, more than 5 km");
+  }
   g.value.resize(static_cast<std::size_t>(img.width) * img.height);
   for (int row = 0; row < img.height; ++row) {
     const int j = img.height - 1 - row;
@@ -361,7 +386,7 @@ OccupancyGrid LoadOccupancyGrid(const std::string& yaml_path, const MapLimits& l
       g.value[static_cast<std::size_t>(j) * img.width + i] = static_cast<std::int8_t>(
           ClassifyPixel(img.data.data() + (static_cast<std::size_t>(row) * img.width + i) * img.channels, img.channels, meta));
   }
-  g.fingerprint = Mix64(FileFingerprint(yaml_path) ^ Mix64(FileFingerprint(meta.image_path)));
+  g.fingerprint = Mix64(BytesFingerprint(yaml_bytes) ^ Mix64(BytesFingerprint(image_bytes)));
   return g;
 }
 

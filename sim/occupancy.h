@@ -7,7 +7,8 @@
 //   p = (255 - x) / 255, or x / 255 with negate;
 //   trinary: p > occupied_thresh is occupied (100), p < free_thresh free (0), else unknown (-1);
 //   scale:   a pixel that is not opaque is unknown; else occupied and free as above, and in
-//            between 99 (p - free_thresh) / (occupied_thresh - free_thresh), rounded;
+//            between 1 + 98 (p - free_thresh) / (occupied_thresh - free_thresh), truncated (1..99,
+//            as ROS 1's map_server computes it);
 //   raw:     x itself (negate ignored, as nav2 does), 0..100, anything above unknown.
 #pragma once
 
@@ -24,6 +25,7 @@ struct MapLimits {
   std::int64_t max_cells = 25'000'000;       // width x height (5000 x 5000)
   std::int64_t max_file_bytes = 200'000'000; // the image file
   std::int64_t max_yaml_bytes = 1'000'000;   // the YAML file
+  std::int64_t max_regions = 20'000;         // separate free regions and solid islands (a world's wall loops)
 };
 
 // An 8-bit image as read: `channels` values a pixel (1 grey, 2 grey + alpha, 3 RGB, 4 RGBA),
@@ -82,7 +84,7 @@ struct OccupancyGrid {
 // image) and the field on any problem, including a grid above limits.max_cells.
 OccupancyGrid LoadOccupancyGrid(const std::string& yaml_path, const MapLimits& limits = {});
 
-// A 64-bit fingerprint of a file's bytes (for cases that name a map: the map must not change).
-std::uint64_t FileFingerprint(const std::string& path);
+// A 64-bit fingerprint of bytes (a map's files: a case that names a map needs the same map).
+std::uint64_t BytesFingerprint(const std::string& bytes);
 
 }  // namespace mldm::sim

@@ -137,7 +137,9 @@ bool Drivable(std::int8_t v) { return v >= 0 && v < 100; }
 // and simplified as the cave's is, becomes closed wall chains; the bounds hold the grid and one
 // cell more. Without a start: the cell farthest from any solid cell in the largest 4-connected
 // drivable region (the lowest cell index of the ties), facing along the map's x axis.
-void BuildOccupancyWorld(const OccupancyGrid& g, const JsonNode& where, bool has_start, ScenarioSpec& spec) {
+void BuildOccupancyWorld(const OccupancyGrid& g, const JsonNode& where, const JsonNode* start_node, ScenarioSpec& spec,
+                         std::int64_t max_regions = MapLimits{}.max_regions) {
+  const bool has_start = start_node != nullptr;
   const int w = g.width, h = g.height;
   const double res = g.resolution_m;
   ContourRaster raster;
@@ -154,17 +156,6 @@ void BuildOccupancyWorld(const OccupancyGrid& g, const JsonNode& where, bool has
         ++drivable;
       }
   if (drivable == 0) where.Fail("the map has no free cell");
-  const double c = std::cos(g.origin.theta), s = std::sin(g.origin.theta);
-  auto to_world = [&](Vec2 p) { return Vec2{g.origin.x + c * p.x - s * p.y, g.origin.y + s * p.x + c * p.y}; };
-  for (auto& loop : TraceWallLoops(raster, {-res, -res}, {(w + 1) * res, (h + 1) * res})) {
-    for (Vec2& p : loop) p = to_world(p);
-    spec.walls.push_back(Chain{std::move(loop), true});
-  }
-  Vec2 lo, hi;
-  g.Bounds(lo, hi);
-  spec.bounds_min = lo - Vec2{res, res};
-  spec.bounds_max = hi + Vec2{res, res};
-
   // 4-connected regions of drivable cells, by label.
   std::vector<int> label(static_cast<std::size_t>(w) * h, -1);
   std::vector<std::size_t> region_size;
@@ -191,13 +182,54 @@ void BuildOccupancyWorld(const OccupancyGrid& g, const JsonNode& where, bool has
     }
     region_size.push_back(count);
   }
+  // Solid islands (8-connected, the grid's outside counted as one): with the free regions, the
+  // wall loops the map traces into. A speckled map (isolated pixels) would make millions.
+  {
+    std::size_t islands = 0;
+    std::vector<std::uint8_t> seen(raster.value.size(), 0);
+    const int nx = raster.nx, ny = raster.ny;
+    for (std::size_t start = 0; start < seen.size() && region_size.size() + islands <= static_cast<std::size_t>(max_regions); ++start) {
+      if (seen[start] || raster.value[start] > 0.0) continue;
+      ++islands;
+      seen[start] = 1;
+      stack.assign(1, start);
+      while (!stack.empty()) {
+        const std::size_t k = stack.back();
+        stack.pop_back();
+        const int i = static_cast<int>(k % nx), j = static_cast<int>(k / nx);
+        for (int dj = -1; dj <= 1; ++dj)
+          for (int di = -1; di <= 1; ++di) {
+            const int a = i + di, b = j + dj;
+            if (a < 0 || b < 0 || a >= nx || b >= ny) continue;
+            const std::size_t o = static_cast<std::size_t>(b) * nx + a;
+            if (seen[o] || raster.value[o] > 0.0) continue;
+            seen[o] = 1;
+            stack.push_back(o);
+          }
+      }
+    }
+    if (region_size.size() + islands > static_cast<std::size_t>(max_regions))
+      where.Fail("the map has more than " + std::to_string(max_regions) +
+                 " separate free regions and solid islands (each a wall loop): a speckled map? clean it up first");
+  }
+  const double c = std::cos(g.origin.theta), s = std::sin(g.origin.theta);
+  auto to_world = [&](Vec2 p) { return Vec2{g.origin.x + c * p.x - s * p.y, g.origin.y + s * p.x + c * p.y}; };
+  for (auto& loop : TraceWallLoops(raster, {-res, -res}, {(w + 1) * res, (h + 1) * res})) {
+    for (Vec2& p : loop) p = to_world(p);
+    spec.walls.push_back(Chain{std::move(loop), true});
+  }
+  Vec2 lo, hi;
+  g.Bounds(lo, hi);
+  spec.bounds_min = lo - Vec2{res, res};
+  spec.bounds_max = hi + Vec2{res, res};
+
   int region = -1;
   if (has_start) {
     int i = 0, j = 0;
-    if (!g.CellAt(spec.start.position(), i, j)) where.Fail("start lies outside the map");
+    if (!g.CellAt(spec.start.position(), i, j)) start_node->Fail("start lies outside the map");
     const std::size_t k = static_cast<std::size_t>(j) * w + i;
     if (!Drivable(g.value[k]))
-      where.Fail("start lies on a " + std::string(g.value[k] < 0 ? "unknown" : "occupied") + " cell of the map (" + std::to_string(i) + ", " +
+      start_node->Fail("start lies on an " + std::string(g.value[k] < 0 ? "unknown" : "occupied") + " cell of the map (" + std::to_string(i) + ", " +
                  std::to_string(j) + ")");
     region = label[k];
   } else {
@@ -285,7 +317,12 @@ ScenarioSpec ParseScenario(const nlohmann::json& json_doc, const std::string& fi
     const auto grid = LoadMapRef(o, base_dir, source["occupancy"]);
     const bool has_start = doc.Has("start");
     if (has_start) read_start();
-    BuildOccupancyWorld(*grid, has_start ? doc.At("start") : o, has_start, spec);
+    if (has_start) {
+      const JsonNode start_node = doc.At("start");
+      BuildOccupancyWorld(*grid, o, &start_node, spec);
+    } else {
+      BuildOccupancyWorld(*grid, o, nullptr, spec);
+    }
     spec.name = std::filesystem::path(o.At("yaml").String()).stem().string();
     // Scale and raw maps' cells between free and occupied are drivable, and as rough as they
     // are occupied: roughness 0.2 m (the risk model's default critical roughness) at 100.
@@ -355,7 +392,7 @@ ScenarioSpec ParseScenario(const nlohmann::json& json_doc, const std::string& fi
     }
   }
   const Vec2 size = spec.bounds_max - spec.bounds_min;
-  if (size.x > kMaxExtent_m || size.y > kMaxExtent_m) doc.At("bounds").Fail("world larger than 5 km");
+  if (size.x > kMaxExtent_m || size.y > kMaxExtent_m) (doc.Has("bounds") ? doc.At("bounds") : doc).Fail("world larger than 5 km");
   spec.source = std::move(source);
   return spec;
 }

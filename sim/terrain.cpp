@@ -117,8 +117,12 @@ TerrainField::TerrainField(const ScenarioSpec& spec) {
   lethal_.assign(grid_.size(), 0);
   for (const auto& mask : spec.terrain_masks) {
     const OccupancyGrid& g = *mask.grid;
-    for (int y = 0; y < grid_.ny; ++y)
-      for (int x = 0; x < grid_.nx; ++x) {
+    Vec2 mlo, mhi;
+    g.Bounds(mlo, mhi);
+    const int mx0 = std::max(0, grid_.CellX(mlo.x)), mx1 = std::min(grid_.nx - 1, grid_.CellX(mhi.x));
+    const int my0 = std::max(0, grid_.CellY(mlo.y)), my1 = std::min(grid_.ny - 1, grid_.CellY(mhi.y));
+    for (int y = my0; y <= my1; ++y)
+      for (int x = mx0; x <= mx1; ++x) {
         int i = 0, j = 0;
         if (!g.CellAt(grid_.Center(x, y), i, j)) continue;
         const int v = g.At(i, j);

@@ -23,6 +23,7 @@
 namespace mldm::sim {
 namespace {
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
@@ -126,9 +127,9 @@ TEST(OccupancyRules, ColoursAreAveragedAndTrinaryAveragesOpacityIn) {
 
 TEST(OccupancyRules, ScaleMapsBetweenTheThresholdsAndTransparencyIsUnknown) {
   const MapMeta m = Meta(MapMode::kScale);
-  // x = 150: p = 105/255 = 0.41176; 99 (0.41176 - 0.196) / (0.65 - 0.196) = 47.05.
+  // x = 150: p = 105/255 = 0.41176; 1 + 98 (0.41176 - 0.196) / (0.65 - 0.196) = 47.57, truncated.
   EXPECT_EQ(Grey(150, m), 47);
-  EXPECT_EQ(Grey(205, m), 0);  // p = 0.19608: 99 * 0.00017 rounds to 0
+  EXPECT_EQ(Grey(205, m), 1);  // p = 0.19608, just inside: 1 + 98 * 0.00017, truncated (ROS 1's map_server)
   EXPECT_EQ(Grey(0, m), 100);
   EXPECT_EQ(Grey(254, m), 0);
   const std::uint8_t half_clear[2] = {150, 128};  // any transparency is unknown in scale mode
@@ -157,6 +158,9 @@ TEST(OccupancyImages, PgmBinaryTextSixteenBitAndComments) {
   const RawImage t = ReadImage(files.Write("t.pgm", "P2\n# a comment\n2 2 # after the size\n15\n0 15\n 7\n8\n"));
   // 7 * 255 / 15 = 119, 8 * 255 / 15 = 136, rounded.
   EXPECT_EQ(t.data, (std::vector<std::uint8_t>{0, 255, 119, 136}));
+  // A comment may end at a carriage return too (netpbm's rule).
+  const RawImage cr = ReadImage(files.Write("cr.pgm", std::string("P5\r# made on another system\r2 1\r255\r") + '\x01' + '\x02'));
+  EXPECT_EQ(cr.data, (std::vector<std::uint8_t>{1, 2}));
   const RawImage w = ReadImage(files.Pgm("w.pgm", {{0, 65535, 32768}}, 65535));
   EXPECT_EQ(w.data, (std::vector<std::uint8_t>{0, 255, 128}));
 }
@@ -225,10 +229,17 @@ TEST(OccupancyYaml, BadFieldsAreOneLineErrorsNamingTheField) {
   EXPECT_THAT(error(base + "mode: fancy\n"), HasSubstr("expected trinary, scale or raw"));
   EXPECT_THAT(error(base + "negate: maybe\n"), HasSubstr("negate"));
   EXPECT_THAT(error(base + "colour: red\n"), HasSubstr("field 'colour': unknown field"));
+  EXPECT_THAT(error(base + "image: other.pgm\n"), HasSubstr("field 'image': given twice"));
+  EXPECT_THAT(error("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 1e300]\n"), HasSubstr("origin[2]"));
   EXPECT_THAT(error("image: [a, b\n"), HasSubstr("not valid YAML"));
   EXPECT_THAT(error("- a\n- b\n"), HasSubstr("expected a mapping"));
   // The image named but not there.
-  EXPECT_THAT(ErrorOf([&] { LoadOccupancyGrid(files.Yaml("lost.yaml", base)); }), HasSubstr("m.pgm: image not found"));
+  EXPECT_THAT(ErrorOf([&] { LoadOccupancyGrid(files.Yaml("lost.yaml", base)); }),
+              AllOf(HasSubstr("lost.yaml: field 'image' = m.pgm"), HasSubstr("image not found")));
+  // A map that, with its margin, is more than 5 km across: 100 cells of 50 m.
+  files.Pgm("wide.pgm", std::vector<std::vector<int>>(100, std::vector<int>(100, 254)));
+  EXPECT_THAT(ErrorOf([&] { LoadOccupancyGrid(files.Yaml("wide.yaml", "image: wide.pgm\nresolution: 50\norigin: [0, 0, 0]\n")); }),
+              AllOf(HasSubstr("field 'resolution'"), HasSubstr("more than 5 km")));
 }
 
 TEST(OccupancyGridTest, CellsCountFromTheBottomLeftAndFollowTheOrigin) {
@@ -312,7 +323,7 @@ TEST(OccupancyWorld, StartMaskAndFingerprintRules) {
   EXPECT_THAT(ErrorOf([&] {
                 ParseWith(R"({"format": "mldm-ast/scenario@1", "occupancy": {"yaml": "room.yaml"}, "start": {"x": 0.1, "y": 2}})", files);
               }),
-              HasSubstr("start lies on a occupied cell"));
+              HasSubstr("start lies on an occupied cell"));
   EXPECT_THAT(ErrorOf([&] {
                 ParseWith(R"({"format": "mldm-ast/scenario@1", "occupancy": {"yaml": "room.yaml"}, "bounds": {"min": [0, 0], "max": [1, 1]}})", files);
               }),
@@ -333,6 +344,15 @@ TEST(OccupancyWorld, StartMaskAndFingerprintRules) {
   files.Yaml("solid.yaml", "image: solid.pgm\nresolution: 0.5\norigin: [0, 0, 0]\n");
   EXPECT_THAT(ErrorOf([&] { ParseWith(R"({"format": "mldm-ast/scenario@1", "occupancy": {"yaml": "solid.yaml"}})", files); }),
               HasSubstr("the map has no free cell"));
+  // Speckle: a checkerboard would trace into a wall loop a cell; past 20000 regions it is refused.
+  std::vector<std::vector<int>> board(300, std::vector<int>(300, 254));
+  for (int j = 0; j < 300; ++j)
+    for (int i = 0; i < 300; ++i)
+      if ((i + j) % 2) board[j][i] = 0;
+  files.Pgm("board.pgm", board);
+  files.Yaml("board.yaml", "image: board.pgm\nresolution: 0.5\norigin: [0, 0, 0]\n");
+  EXPECT_THAT(ErrorOf([&] { ParseWith(R"({"format": "mldm-ast/scenario@1", "occupancy": {"yaml": "board.yaml"}, "start": {"x": 0.25, "y": 0.25}})", files); }),
+              AllOf(HasSubstr("field 'occupancy'"), HasSubstr("separate free regions and solid islands")));
   // Free, but nowhere 0.5 m clear.
   files.Pgm("tight.pgm", {{0, 0, 0}, {0, 254, 0}, {0, 0, 0}});
   files.Yaml("tight.yaml", "image: tight.pgm\nresolution: 0.5\norigin: [0, 0, 0]\n");
