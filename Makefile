@@ -40,10 +40,10 @@ RUN_TREE_ITERATIONS ?= 50
 RUN_SETS ?= --set stress.stuck_window_s=40
 run: build
 	@mkdir -p $(RUN_OUT)
-	@rm -rf $(RUN_OUT)/cases $(RUN_OUT)/cases-rank-* $(RUN_OUT)/pictures $(RUN_OUT)/checkpoint*.json $(RUN_OUT)/report.md $(RUN_OUT)/report.json
+	@rm -rf $(RUN_OUT)/cases $(RUN_OUT)/cases-rank-* $(RUN_OUT)/pictures $(RUN_OUT)/checkpoint*.json $(RUN_OUT)/report.md $(RUN_OUT)/report.json $(RUN_OUT)/report.html
 	$(BUILD)/app/mldm-ast search --scenario cave --planner mldm --iterations $(RUN_ITERATIONS) \
 	  --tree-iterations $(RUN_TREE_ITERATIONS) --seed 1 $(RUN_SETS) --out $(RUN_OUT)
-	@echo "report: $(RUN_OUT)/report.md (cases in $(RUN_OUT)/cases, pictures in $(RUN_OUT)/pictures;" \
+	@echo "report: $(RUN_OUT)/report.md, and $(RUN_OUT)/report.html to watch each cluster in a browser (cases in $(RUN_OUT)/cases, pictures in $(RUN_OUT)/pictures;" \
 	  "replay a case with $(BUILD)/app/mldm-ast replay CASE)"
 
 test: build
