@@ -258,7 +258,7 @@ int Search(const SearchArgs& a) {
                   FormatLl(c["best_log_likelihood"].get<double>()).c_str(),
                   c["case"].is_string() ? (" (" + c["case"].get<std::string>() + ")").c_str() : "");
     }
-    std::printf("report: %s\n", files.markdown.c_str());
+    std::printf("report: %s%s%s\n", files.markdown.c_str(), files.html.empty() ? "" : ", ", files.html.c_str());
   }
   if (interrupted) {
     std::cerr << "mldm-ast: interrupted; the checkpoint and report hold what was found; --resume " << dir
