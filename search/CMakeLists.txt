@@ -16,6 +16,7 @@ add_library(mldm_search
   regression.cpp
   report.cpp
   viewer.cpp
+  viewer_page.cpp
   robot_spec.cpp
   robot_system.cpp
   splitting.cpp

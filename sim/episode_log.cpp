@@ -1,5 +1,11 @@
 #include "sim/episode_log.h"
 
+#include <algorithm>
+
+#include <limits>
+
+#include <cmath>
+
 #include <fstream>
 #include <sstream>
 
@@ -11,15 +17,55 @@ TrajectorySample SampleOf(const World& world, const EpisodeState& s) {
   return {s.time_s(world), s.robot.pose, s.estimated_pose, s.robot.v_mps, s.coverage.CoveredM2()};
 }
 
-CoverageMap ReplayCoverage(const World& world, const EpisodeLog& log, double until_s) {
+namespace {
+// Replays the samples up to until_s; `after(sample, new_cells)` follows each scan.
+template <typename F>
+CoverageMap Replay(const World& world, const EpisodeLog& log, double until_s, F after) {
   CoverageMap cov(world.coverage_grid());
   std::vector<float> ranges(static_cast<std::size_t>(world.params().lidar.beams));
   for (const auto& smp : log.samples) {
     if (smp.time_s > until_s) break;
     world.Scan(smp.truth, world.params().lidar.range_m, ranges);
-    cov.Update(smp.truth, ranges, world.params().coverage.radius_m);
+    after(smp, cov, cov.Update(smp.truth, ranges, world.params().coverage.radius_m));
   }
   return cov;
+}
+}  // namespace
+
+CoverageMap ReplayCoverage(const World& world, const EpisodeLog& log, double until_s) {
+  return Replay(world, log, until_s, [](const TrajectorySample&, const CoverageMap&, std::size_t) {});
+}
+
+std::vector<double> FirstCoveredTimes(const World& world, const EpisodeLog& log) {
+  const GridSpec& g = world.coverage_grid();
+  const double radius = world.params().coverage.radius_m;
+  std::vector<double> first(g.size(), std::numeric_limits<double>::quiet_NaN());
+  Replay(world, log, std::numeric_limits<double>::infinity(), [&](const TrajectorySample& s, const CoverageMap& cov, std::size_t added) {
+    if (added == 0) return;
+    // New cells lie within the coverage radius of the pose (and a cell for rounding).
+    const int x0 = std::max(0, g.CellX(s.truth.x - radius) - 1), x1 = std::min(g.nx - 1, g.CellX(s.truth.x + radius) + 1);
+    const int y0 = std::max(0, g.CellY(s.truth.y - radius) - 1), y1 = std::min(g.ny - 1, g.CellY(s.truth.y + radius) + 1);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x)
+        if (std::isnan(first[g.Index(x, y)]) && cov.Covered(x, y)) first[g.Index(x, y)] = s.time_s;
+  });
+  return first;
+}
+
+nlohmann::json RunLengths(const std::vector<std::uint8_t>& cells) {
+  nlohmann::json runs = nlohmann::json::array();
+  bool current = false;
+  std::size_t run = 0;
+  for (std::uint8_t c : cells) {
+    if ((c != 0) != current) {
+      runs.push_back(run);
+      run = 0;
+      current = c != 0;
+    }
+    ++run;
+  }
+  runs.push_back(run);
+  return runs;
 }
 
 void CaptureCoverage(const EpisodeState& s, EpisodeLog& log) {
@@ -52,18 +98,7 @@ void WriteEpisodeLog(const std::string& path, const EpisodeLog& log) {
           << '\n';
     for (const auto& x : log.extra) out << x.dump() << '\n';
     // Coverage as run lengths of alternating uncovered / covered cells, starting uncovered.
-    nlohmann::json runs = nlohmann::json::array();
-    std::uint8_t current = 0;
-    std::size_t run = 0;
-    for (std::uint8_t c : log.covered) {
-      if (c != current) {
-        runs.push_back(run);
-        run = 0;
-        current = c;
-      }
-      ++run;
-    }
-    runs.push_back(run);
+    const nlohmann::json runs = RunLengths(log.covered);
     out << nlohmann::json{{"type", "coverage"},
                           {"origin", {g.origin.x, g.origin.y}},
                           {"resolution_m", g.resolution_m},

@@ -44,6 +44,12 @@ TrajectorySample SampleOf(const World& world, const EpisodeState& s);
 // ran with, it equals the episode's own coverage then.
 CoverageMap ReplayCoverage(const World& world, const EpisodeLog& log, double until_s);
 void CaptureCoverage(const EpisodeState& s, EpisodeLog& log);
+// The same replay, all of it: the time each coverage cell was first covered (cell order), NaN
+// for a cell never covered.
+std::vector<double> FirstCoveredTimes(const World& world, const EpisodeLog& log);
+// Run lengths of alternating 0 and non-0 cells, in order, starting with 0 (a run of 0 cells
+// first when the first cell is non-0): the coverage record's coding, and the viewer's.
+nlohmann::json RunLengths(const std::vector<std::uint8_t>& cells);
 
 void WriteEpisodeLog(const std::string& path, const EpisodeLog& log);  // atomic
 EpisodeLog ReadEpisodeLog(const std::string& path);                    // InputError when bad

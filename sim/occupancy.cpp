@@ -221,8 +221,8 @@ RawImage ReadImage(const std::string& path, const MapLimits& limits) {
   return DecodeImage(path, ReadWholeFile(path, limits.max_file_bytes, "image"), limits);
 }
 
-MapMeta ReadMapYaml(const std::string& yaml_path, const MapLimits& limits) {
-  const std::string text = ReadWholeFile(yaml_path, limits.max_yaml_bytes, "map YAML");
+namespace {
+MapMeta ParseMapYaml(const std::string& text, const std::string& yaml_path) {
   YAML::Node doc;
   try {
     doc = YAML::Load(text);
@@ -283,6 +283,11 @@ MapMeta ReadMapYaml(const std::string& yaml_path, const MapLimits& limits) {
     else throw InputError(yaml_path, "mode", v, "expected trinary, scale or raw");
   }
   return meta;
+}
+}  // namespace
+
+MapMeta ReadMapYaml(const std::string& yaml_path, const MapLimits& limits) {
+  return ParseMapYaml(ReadWholeFile(yaml_path, limits.max_yaml_bytes, "map YAML"), yaml_path);
 }
 
 int ClassifyPixel(const std::uint8_t* px, int channels, const MapMeta& meta) {
@@ -351,7 +356,7 @@ std::uint64_t BytesFingerprint(const std::string& bytes) {
 
 OccupancyGrid LoadOccupancyGrid(const std::string& yaml_path, const MapLimits& limits) {
   const std::string yaml_bytes = ReadWholeFile(yaml_path, limits.max_yaml_bytes, "map YAML");
-  const MapMeta meta = ReadMapYaml(yaml_path, limits);
+  const MapMeta meta = ParseMapYaml(yaml_bytes, yaml_path);
   std::string image_bytes;
   RawImage img;
   try {

@@ -74,6 +74,13 @@ class MapFiles {
   fs::path dir_;
 };
 
+// An n x n grey image (rows from the top): free (254) inside a one-pixel occupied (0) border.
+std::vector<std::vector<int>> WalledRoom(int n) {
+  std::vector<std::vector<int>> rows(n, std::vector<int>(n, 254));
+  for (int k = 0; k < n; ++k) rows[0][k] = rows[n - 1][k] = rows[k][0] = rows[k][n - 1] = 0;
+  return rows;
+}
+
 std::string ErrorOf(const std::function<void()>& f) {
   try {
     f();
@@ -315,8 +322,7 @@ TEST(OccupancyWorld, UnknownSpaceIsSolid) {
 
 TEST(OccupancyWorld, StartMaskAndFingerprintRules) {
   MapFiles files;
-  std::vector<std::vector<int>> rows(20, std::vector<int>(20, 254));
-  for (int k = 0; k < 20; ++k) rows[0][k] = rows[19][k] = rows[k][0] = rows[k][19] = 0;
+  std::vector<std::vector<int>> rows = WalledRoom(20);
   files.Pgm("room.pgm", rows);
   files.Yaml("room.yaml", "image: room.pgm\nresolution: 0.25\norigin: [0, 0, 0]\n");
   // A given start must lie on a drivable cell.
@@ -362,8 +368,7 @@ TEST(OccupancyWorld, StartMaskAndFingerprintRules) {
 
 TEST(OccupancyWorld, MasksPaintLethalGroundAndFeatures) {
   MapFiles files;
-  std::vector<std::vector<int>> rows(40, std::vector<int>(40, 254));
-  for (int k = 0; k < 40; ++k) rows[0][k] = rows[39][k] = rows[k][0] = rows[k][39] = 0;
+  std::vector<std::vector<int>> rows = WalledRoom(40);
   files.Pgm("room.pgm", rows);
   files.Yaml("room.yaml", "image: room.pgm\nresolution: 0.25\norigin: [0, 0, 0]\n");
   // Keep-out: a 1 m cell at map (6..7, 6..7) is occupied; the rest free.
@@ -442,8 +447,7 @@ TEST(OccupancyWorld, NegateAndRawMapsOfTheSameRoomGiveTheSameWorld) {
 
 TEST(OccupancyWorld, ScaleMapsIntermediateCellsAreRoughGround) {
   MapFiles files;
-  std::vector<std::vector<int>> rows(20, std::vector<int>(20, 254));
-  for (int k = 0; k < 20; ++k) rows[0][k] = rows[19][k] = rows[k][0] = rows[k][19] = 0;
+  std::vector<std::vector<int>> rows = WalledRoom(20);
   rows[10][10] = 150;  // occupancy 47: drivable, roughness 0.2 * 0.47
   files.Pgm("m.pgm", rows);
   files.Yaml("m.yaml", "image: m.pgm\nresolution: 0.5\norigin: [0, 0, 0]\nmode: scale\n");
