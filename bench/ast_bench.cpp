@@ -179,7 +179,7 @@ void BM_RobotSaveRestore(benchmark::State& state) {
   search::RobotSystem robot(sim::LoadScenario("cave"), rc);
   robot.Reset(1);
   for (int i = 0; i < state.range(0); ++i) robot.Step(0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(i + 1));
-  const auto before = robot.Save();
+  const auto before = robot.Save();  // kept: the tiles it shares are not counted as the next snapshot's own
   robot.Step(12345);
   const auto after = robot.Save();  // holds what the step wrote
   const bool save = state.range(1) != 0;

@@ -271,7 +271,6 @@ ast::StepResult RobotSystem::Advance(std::uint64_t action_seed, const ast::Propo
   const RareEvents happened = thresholds_.Of(values_);
   if (happened.hidden_hazard) {
     ep.disturbance.hidden.push_back({ep.robot.pose.position(), d.hidden_radius_m, d.hidden_underreport});
-    last_hidden_at_ = ep.robot.pose.position();
   }
   // Localization: this step's odometry errors; a jump of the estimate now.
   ep.disturbance.odometry_speed_error = d.odometry_speed_sigma * values_[kOdometrySpeed];
@@ -349,8 +348,10 @@ nlohmann::json RobotSystem::DescribeLastDisturbance() const {
   if (happened.pose_jump)
     events.push_back({{"kind", "pose_jump"}, {"dx", d.pose_jump_sigma_m * values_[kPoseJumpX]}, {"dy", d.pose_jump_sigma_m * values_[kPoseJumpY]},
                       {"dtheta", d.pose_jump_sigma_rad * values_[kPoseJumpTheta]}});
-  if (happened.hidden_hazard)
-    events.push_back({{"kind", "hidden_hazard"}, {"x", last_hidden_at_.x}, {"y", last_hidden_at_.y}, {"radius_m", d.hidden_radius_m}});
+  if (happened.hidden_hazard) {  // the step's hazard is the last one added
+    const auto& h = state_->episode.state.disturbance.hidden.back();
+    events.push_back({{"kind", "hidden_hazard"}, {"x", h.center.x}, {"y", h.center.y}, {"radius_m", h.radius_m}});
+  }
   if (happened.graph_drop) events.push_back({{"kind", "graph_drop"}, {"pick", sim::NormalCdf(values_[kGraphDropPick])}});
   if (happened.graph_delay) events.push_back({{"kind", "graph_delay"}, {"hold_s", d.graph_delay_s}});
   if (happened.graph_spurious) events.push_back({{"kind", "graph_spurious"}, {"x", last_spurious_at_.x}, {"y", last_spurious_at_.y}});

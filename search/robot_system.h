@@ -152,7 +152,7 @@ class RobotSystem final : public System {
   std::vector<double> values_;
   std::unique_ptr<planner::EpisodeRecorder> recorder_;  // while recording
   bool record_irm_ = false;
-  sim::Vec2 last_hidden_at_, last_spurious_at_;  // where the last step put them (DescribeLastDisturbance)                             // recorded decisions keep the global IRM
+  sim::Vec2 last_spurious_at_;  // where the last step put its spurious frontier (DescribeLastDisturbance)                             // recorded decisions keep the global IRM
 };
 
 }  // namespace mldm::search
