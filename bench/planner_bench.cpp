@@ -83,7 +83,8 @@ struct Moment {
   planner::CostGrid Costs() const {
     const double half = config.exec.window_m / 2;
     return planner::CostGrid(stack->map(), state.terrain_belief, world.params().terrain_sensor, config.cost,
-                             robot - sim::Vec2{half, half}, robot + sim::Vec2{half, half});
+                             robot - sim::Vec2{half, half}, robot + sim::Vec2{half, half},
+                             planner::ClearanceReadUpTo(config, stack->map().grid().resolution_m));
   }
 };
 

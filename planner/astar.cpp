@@ -15,7 +15,7 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 }
 
 CostGrid::CostGrid(const RobotMap& map, const sim::TerrainBelief& terrain, const sim::TerrainSensorParams& sensor,
-                   const CostParams& p, sim::Vec2 lo, sim::Vec2 hi) {
+                   const CostParams& p, sim::Vec2 lo, sim::Vec2 hi, double clearance_read_m) {
   const sim::GridSpec& mg = map.grid();
   const int x0 = std::max(0, mg.CellX(lo.x)), x1 = std::min(mg.nx - 1, mg.CellX(hi.x));
   const int y0 = std::max(0, mg.CellY(lo.y)), y1 = std::min(mg.ny - 1, mg.CellY(hi.y));
@@ -29,7 +29,14 @@ CostGrid::CostGrid(const RobotMap& map, const sim::TerrainBelief& terrain, const
   if (grid_.nx > 0)
     for (int y = 0; y < grid_.ny; ++y) map.StateRow(x0, x1, y0 + y, state.data() + grid_.Index(0, y));
   for (std::size_t i = 0; i < n; ++i) occupied[i] = state[i] == CellState::kOccupied;
-  clearance_m_ = sim::DistanceTransform(occupied, grid_.nx, grid_.ny);
+  // The bound in cells: one more than the reads need, so that float rounding of bound x
+  // resolution cannot bring a bounded value below what is read; never below the hard and soft
+  // clearances the costs below compare with.
+  const double read = std::max({clearance_read_m, p.hard_clearance_m, p.soft_clearance_m});
+  const int bound = clearance_read_m > 0.0 && std::isfinite(read) && read / mg.resolution_m < 1e6
+                        ? static_cast<int>(std::ceil(read / mg.resolution_m)) + 1
+                        : 0;
+  clearance_m_ = sim::DistanceTransform(occupied, grid_.nx, grid_.ny, bound);
   for (float& d : clearance_m_) d *= static_cast<float>(grid_.resolution_m);
   cost_.assign(n, kInf);
   risk_.assign(n, 0.0f);

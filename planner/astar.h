@@ -30,9 +30,12 @@ struct CostParams {
 class CostGrid {
  public:
   CostGrid() = default;
-  // Cells of `map` within [lo, hi] (clipped to the map).
+  // Cells of `map` within [lo, hi] (clipped to the map). Clearances are exact below
+  // `clearance_read_m` and reported as at least that beyond it (the distance transform stops
+  // there); the default computes them all exactly. The planner passes what its readers need
+  // (ClearanceReadUpTo in planner_config.h), so nothing it decides depends on the bound.
   CostGrid(const RobotMap& map, const sim::TerrainBelief& terrain, const sim::TerrainSensorParams& sensor,
-           const CostParams& params, sim::Vec2 lo, sim::Vec2 hi);
+           const CostParams& params, sim::Vec2 lo, sim::Vec2 hi, double clearance_read_m = 0.0);
 
   const sim::GridSpec& grid() const { return grid_; }  // the window, same resolution as the map
   std::size_t Bytes() const {
@@ -44,7 +47,7 @@ class CostGrid {
   bool BlockedAt(sim::Vec2 p) const { return Blocked(grid_.CellX(p.x), grid_.CellY(p.y)); }
   float Risk(int ix, int iy) const { return risk_[grid_.Index(ix, iy)]; }
   float RiskAt(sim::Vec2 p) const;
-  float ClearanceAt(sim::Vec2 p) const;  // metres to the nearest occupied cell centre
+  float ClearanceAt(sim::Vec2 p) const;  // metres to the nearest occupied cell centre (up to the bound above)
   float Clearance(int ix, int iy) const { return clearance_m_[grid_.Index(ix, iy)]; }  // of a cell in the window
   // Blocks every cell whose centre lies within radius_m of one of the places (found
   // impassable, until a time: the second of each pair is not used here); the search tables are

@@ -65,7 +65,7 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
   const double half = cfg.exec.window_m / 2;
   std::erase_if(s.avoid.nogo, [&](const auto& b) { return b.second <= now; });
   auto grid = std::make_shared<CostGrid>(s.map, state.terrain_belief, sensor, cfg.cost, r - sim::Vec2{half, half},
-                                         r + sim::Vec2{half, half});
+                                         r + sim::Vec2{half, half}, ClearanceReadUpTo(cfg, s.map.grid().resolution_m));
   grid->Block(s.avoid.nogo, cfg.exec.nogo_radius_m);
   s.plan.costs = std::move(grid);
   const CostGrid& costs = *s.plan.costs;

@@ -1,5 +1,8 @@
 #include "planner/planner_config.h"
 
+#include <algorithm>
+#include <numbers>
+
 #include "planner/registry.h"
 
 namespace mldm::planner {
@@ -18,6 +21,11 @@ const std::any& KindParameters::Find(std::string_view kind) const {
   const auto it = by_kind_.find(kind);
   if (it == by_kind_.end()) throw std::logic_error("no planner kind " + std::string(kind));
   return it->second;
+}
+
+double ClearanceReadUpTo(const PlannerConfig& config, double resolution_m) {
+  return std::max({config.cost.hard_clearance_m, config.cost.soft_clearance_m,
+                   config.kino.safe_clearance_m + resolution_m * std::numbers::sqrt2});
 }
 
 void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {

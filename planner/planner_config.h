@@ -92,6 +92,13 @@ struct PlannerConfig {
   KindParameters kinds;
 };
 
+// How far the planner ever reads a cost grid's clearances exactly: the costs compare them with
+// the hard and soft clearances, and the kinodynamic objective interpolates the four cells
+// around a point and acts only below its safe clearance. A distance transform is 1-Lipschitz
+// between cell centres, so if the interpolated value is below the safe clearance, each of the
+// four is below it plus a cell's diagonal; beyond that, bounded values change nothing.
+double ClearanceReadUpTo(const PlannerConfig& config, double resolution_m);
+
 // Binds every planner parameter to "planner.<group>.<name>" (docs/CONFIG.md): planner.kind,
 // the shared stack's, then each kind's own under planner.<kind>.
 void RegisterPlannerConfig(sim::ConfigRegistry& registry, PlannerConfig& config);

@@ -185,7 +185,8 @@ PolicyEval PlanningCycle::FallbackGlobal() {
   CostParams optimistic = config_.cost;
   optimistic.unknown_passable = true;
   CostGrid costs(state_.map, episode_.terrain_belief, model_.terrain_sensor, optimistic, mg.origin,
-                 mg.origin + sim::Vec2{mg.nx * mg.resolution_m, mg.ny * mg.resolution_m});
+                 mg.origin + sim::Vec2{mg.nx * mg.resolution_m, mg.ny * mg.resolution_m},
+                 ClearanceReadUpTo(config_, mg.resolution_m));
   costs.Block(state_.avoid.nogo, config_.exec.nogo_radius_m);
   const GridDistances distances = Dijkstra(costs, r);
   const sim::GridSpec& g = costs.grid();

@@ -66,15 +66,17 @@ double ClampedGaussianCvar(double mean, double sigma, double alpha) {
   return std::clamp(integral / tail, 0.0, 1.0);
 }
 
-std::vector<float> DistanceTransform(const std::vector<std::uint8_t>& set, int nx, int ny) {
+std::vector<float> DistanceTransform(const std::vector<std::uint8_t>& set, int nx, int ny, int bound_cells) {
   const std::size_t n = static_cast<std::size_t>(nx) * ny;
-  std::vector<float> dist(n, std::numeric_limits<float>::infinity());
+  const bool bounded = bound_cells > 0;
+  std::vector<float> dist(n, bounded ? static_cast<float>(bound_cells) : std::numeric_limits<float>::infinity());
   if (std::find_if(set.begin(), set.begin() + static_cast<std::ptrdiff_t>(n), [](std::uint8_t v) { return v != 0; }) ==
       set.begin() + static_cast<std::ptrdiff_t>(n))
-    return dist;  // nothing set: infinity everywhere
+    return dist;  // nothing set: infinity (or the bound) everywhere
   // Exact squared distances in integers. First along each column: the distance to the nearest
-  // set cell in the column (kFar where there is none), by a sweep up and a sweep down.
-  const std::int64_t kFar = static_cast<std::int64_t>(nx) + ny + 1;  // beyond any real distance
+  // set cell in the column (kFar where there is none, or where it is the bound or more), by a
+  // sweep up and a sweep down.
+  const std::int64_t kFar = bounded ? std::int64_t{bound_cells} : static_cast<std::int64_t>(nx) + ny + 1;
   thread_local std::vector<std::int64_t> col;
   col.assign(n, kFar);
   for (int x = 0; x < nx; ++x)
@@ -90,14 +92,18 @@ std::vector<float> DistanceTransform(const std::vector<std::uint8_t>& set, int n
   }
   // Then along each row: the least (x - u)^2 + col(u)^2 over the row's cells u, searched outward
   // from x and stopped once (x - u)^2 alone reaches the best found (every farther u is worse).
-  // Some column holds a set cell, so every row has a finite candidate and the minimum is exact.
+  // Unbounded, some column holds a set cell, so every row has a finite candidate and the minimum
+  // is exact. Bounded, the search starts from bound^2: a least squared distance below it comes
+  // from columns nearer than the bound, whose col values are exact, so it is found exactly;
+  // otherwise every candidate is bound^2 or more and the cell gets the bound.
+  const std::int64_t cap = kFar * kFar;
   thread_local std::vector<std::int64_t> sq;
   sq.resize(static_cast<std::size_t>(nx));
   for (int y = 0; y < ny; ++y) {
     const std::size_t row = static_cast<std::size_t>(y) * nx;
     for (int x = 0; x < nx; ++x) sq[static_cast<std::size_t>(x)] = col[row + x] * col[row + x];
     for (int x = 0; x < nx; ++x) {
-      std::int64_t best = sq[static_cast<std::size_t>(x)];
+      std::int64_t best = bounded ? std::min(cap, sq[static_cast<std::size_t>(x)]) : sq[static_cast<std::size_t>(x)];
       for (std::int64_t d = 1; d * d < best; ++d) {
         const std::int64_t dd = d * d;
         if (x - d >= 0) best = std::min(best, dd + sq[static_cast<std::size_t>(x - d)]);

@@ -52,7 +52,10 @@ class TerrainField {
 
 // Exact Euclidean distance transform of a binary grid: for each cell, the distance in cells
 // from its centre to the nearest set cell's centre, float(sqrt(least squared distance)) exactly;
-// +inf when no cell is set.
-std::vector<float> DistanceTransform(const std::vector<std::uint8_t>& set, int nx, int ny);
+// +inf when no cell is set. With `bound_cells` > 0, distances of bound_cells or more are all
+// reported as exactly bound_cells (and a grid with no set cell is bound_cells everywhere):
+// every value below the bound is still exact, and the work per cell is O(bound) instead of
+// O(distance), which is what open or unmapped space costs without it.
+std::vector<float> DistanceTransform(const std::vector<std::uint8_t>& set, int nx, int ny, int bound_cells = 0);
 
 }  // namespace mldm::sim

@@ -94,6 +94,26 @@ TEST(DistanceTransform, IsExactlyTheSquareRootOfTheLeastSquaredDistance) {
   }
 }
 
+TEST(DistanceTransform, BoundedIsExactBelowTheBoundAndTheBoundBeyond) {
+  // The planner's cost grids stop the transform at what they read: below the bound every value
+  // must be the unbounded one bit for bit, at or beyond it exactly the bound.
+  Rng r(12);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int nx = 1 + static_cast<int>(r.Below(60)), ny = 1 + static_cast<int>(r.Below(60));
+    const int bound = 1 + static_cast<int>(r.Below(8));
+    const double density = std::pow(10.0, -3.0 * r.Uniform());
+    std::vector<std::uint8_t> set(static_cast<std::size_t>(nx * ny), 0);
+    for (auto& v : set) v = r.Uniform() < density;
+    if (trial == 0) std::fill(set.begin(), set.end(), 0);
+    const auto exact = DistanceTransform(set, nx, ny);
+    const auto bounded = DistanceTransform(set, nx, ny, bound);
+    for (std::size_t k = 0; k < exact.size(); ++k) {
+      const float want = exact[k] < static_cast<float>(bound) ? exact[k] : static_cast<float>(bound);
+      ASSERT_EQ(bounded[k], want) << trial << ": cell " << k << ", bound " << bound;
+    }
+  }
+}
+
 TEST(TerrainField, RegionsPaintInOrderAndLethalDistanceIsExact) {
   const ScenarioSpec s = test::ParseInline(R"({
     "format": "mldm-ast/scenario@1", "bounds": {"min": [0, 0], "max": [20, 10]},
