@@ -11,7 +11,7 @@ namespace {
 
 using namespace mldm;
 
-const char* kAlgorithms[] = {"lbfgs", "slsqp", "ccsaq"};
+const char* kAlgorithms[] = {"lbfgs", "slsqp", "ccsaq", "gauss_newton"};
 
 // One solve along an S-shaped reference from a moving start, as a planning cycle does.
 void BM_Kinodynamic(benchmark::State& state) {
@@ -31,7 +31,7 @@ void BM_Kinodynamic(benchmark::State& state) {
   state.counters["evaluations"] = benchmark::Counter(evaluations, benchmark::Counter::kAvgIterations);
   state.counters["cost"] = benchmark::Counter(cost, benchmark::Counter::kAvgIterations);
 }
-BENCHMARK(BM_Kinodynamic)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Kinodynamic)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
 
 // A* across a 30 m x 30 m window of a map with a wall and a gap.
 void BM_Astar(benchmark::State& state) {

@@ -179,11 +179,218 @@ void AccelerationLimits(unsigned m, double* result, unsigned n, const double* u,
 }  // namespace
 
 namespace {
+
+// Gauss-Newton with Levenberg-Marquardt damping (docs/PLANNER.md, "Kinodynamic planner"). Every
+// term of the objective is a weight times a square, so it is a sum of squared residuals r(u),
+// and J^T J of the residuals' Jacobian is a good model of its curvature: a tracking problem of
+// this size converges in a few steps, against dozens of evaluations for a quasi-Newton method.
+// The bounds are kept by projection: a variable at a bound whose gradient points out of the box
+// is held there for the step, and every step is clamped into the box.
+class GaussNewton {
+ public:
+  GaussNewton(Problem& pb, const std::vector<double>& lo, const std::vector<double>& hi)
+      : pb_(pb), lo_(lo), hi_(hi), N_(pb.p->steps), n_(2 * pb.p->steps) {
+    for (std::vector<double>* d : {&xv_, &xw_, &yv_, &yw_, &cv_, &cw_, &ax_, &bx_}) d->resize(static_cast<std::size_t>(N_));
+    h_.resize(static_cast<std::size_t>(n_) * n_);
+    g_.resize(static_cast<std::size_t>(n_));
+  }
+
+  // Minimizes from u; returns whether the relative decrease fell below ftol_rel (converged).
+  bool Solve(std::vector<double>& u) {
+    const KinoParams& p = *pb_.p;
+    double cost = Objective(static_cast<unsigned>(n_), u.data(), nullptr, &pb_);
+    double lambda = 1e-4;
+    std::vector<double> trial(static_cast<std::size_t>(n_)), step(static_cast<std::size_t>(n_));
+    std::vector<char> held(static_cast<std::size_t>(n_));
+    while (pb_.evaluations < p.max_evaluations) {
+      Normal(u);  // J^T J and J^T r at u (the rollout Objective left in pb_ is u's)
+      for (int i = 0; i < n_; ++i) {
+        const std::size_t k = static_cast<std::size_t>(i);
+        held[k] = (u[k] <= lo_[k] && g_[k] > 0.0) || (u[k] >= hi_[k] && g_[k] < 0.0);
+      }
+      bool improved = false;
+      double next = cost;
+      while (pb_.evaluations < p.max_evaluations && lambda < 1e10) {
+        if (!DampedStep(held, lambda, step)) {
+          lambda *= 10.0;
+          continue;
+        }
+        for (std::size_t k = 0; k < trial.size(); ++k) trial[k] = std::clamp(u[k] + step[k], lo_[k], hi_[k]);
+        next = Objective(static_cast<unsigned>(n_), trial.data(), nullptr, &pb_);
+        if (next < cost) {
+          improved = true;
+          break;
+        }
+        lambda *= 10.0;
+      }
+      if (!improved) {
+        Objective(static_cast<unsigned>(n_), u.data(), nullptr, &pb_);  // leave the rollout at u
+        return lambda >= 1e10;  // no step decreases the cost: a minimum to the damping's resolution
+      }
+      u = trial;
+      const bool converged = cost - next <= p.ftol_rel * std::fabs(cost);
+      cost = next;
+      lambda = std::max(lambda * 0.2, 1e-9);
+      if (converged) return true;
+    }
+    return false;
+  }
+
+ private:
+  // Adds weight * row row^T to H and weight * residual * row to g, over the row's first `len`
+  // entries of each half (position rows depend on the controls before their step only).
+  void AddPositionRow(double weight, double residual, const double* dv, const double* dw, int len) {
+    const std::size_t n = static_cast<std::size_t>(n_);
+    double* const h = h_.data();
+    for (int a = 0; a < len; ++a) {
+      const double wa = weight * dv[a], wwa = weight * dw[a];
+      g_[static_cast<std::size_t>(a)] += residual * wa;
+      g_[static_cast<std::size_t>(N_ + a)] += residual * wwa;
+      double* const row_v = h + static_cast<std::size_t>(a) * n;         // row a: v_a with everything after it
+      double* const row_w = h + static_cast<std::size_t>(N_ + a) * n;    // row N + a: w_a with w_b, b >= a
+      for (int b = 0; b < len; ++b) row_v[N_ + b] += wa * dw[b];
+      for (int b = a; b < len; ++b) {  // the symmetric blocks: their upper triangles only
+        row_v[b] += wa * dv[b];
+        row_w[N_ + b] += wwa * dw[b];
+      }
+    }
+  }
+  // The same for a row with two entries, +1 at i and -1 at i - 1 (i - 1 < first: none).
+  void AddDifferenceRow(double weight, double residual, int i, int first) {
+    g_[static_cast<std::size_t>(i)] += weight * residual;
+    h_[Index(i, i)] += weight;
+    if (i > first) {
+      g_[static_cast<std::size_t>(i - 1)] -= weight * residual;
+      h_[Index(i - 1, i - 1)] += weight;
+      h_[Index(i - 1, i)] -= weight;
+    }
+  }
+  // H's upper triangle, row-major: (a, b) with a <= b.
+  std::size_t Index(int a, int b) const { return static_cast<std::size_t>(a) * n_ + b; }
+
+  void Normal(const std::vector<double>& u) {
+    const KinoParams& p = *pb_.p;
+    const double dt = p.dt_s;
+    std::fill(h_.begin(), h_.end(), 0.0);
+    std::fill(g_.begin(), g_.end(), 0.0);
+    const double* v = u.data();
+    const double* w = u.data() + N_;
+    // d x_k / d v_j = cos(phi_j) dt and d y_k / d v_j = sin(phi_j) dt for j < k; through the
+    // heading, d x_k / d w_j = dt (A_j / 2 + sum_{j<i<k} A_i) with A_i = -v_i sin(phi_i) dt,
+    // and likewise for y with B_i = v_i cos(phi_i) dt.
+    std::vector<double>& ax = ax_;
+    std::vector<double>& bx = bx_;
+    std::vector<double>&xv = xv_, &xw = xw_, &yv = yv_, &yw = yw_, &cv = cv_, &cw = cw_;
+    for (int i = 0; i < N_; ++i) {
+      ax[static_cast<std::size_t>(i)] = -v[i] * pb_.sin_phi[static_cast<std::size_t>(i)] * dt;
+      bx[static_cast<std::size_t>(i)] = v[i] * pb_.cos_phi[static_cast<std::size_t>(i)] * dt;
+    }
+    for (int k = 1; k <= N_; ++k) {
+      double tail_a = 0.0, tail_b = 0.0;  // sums of A_i, B_i over j < i < k
+      for (int j = k - 1; j >= 0; --j) {
+        const std::size_t q = static_cast<std::size_t>(j);
+        xv[q] = pb_.cos_phi[q] * dt;
+        yv[q] = pb_.sin_phi[q] * dt;
+        xw[q] = dt * (0.5 * ax[q] + tail_a);
+        yw[q] = dt * (0.5 * bx[q] + tail_b);
+        tail_a += ax[q];
+        tail_b += bx[q];
+      }
+      const double ex = pb_.x[static_cast<std::size_t>(k)] - pb_.ref[static_cast<std::size_t>(k)].x;
+      const double ey = pb_.y[static_cast<std::size_t>(k)] - pb_.ref[static_cast<std::size_t>(k)].y;
+      AddPositionRow(p.w_track, ex, xv.data(), xw.data(), k);
+      AddPositionRow(p.w_track, ey, yv.data(), yw.data(), k);
+      if (pb_.costs) {
+        double cgx, cgy;
+        const double c = Clearance(*pb_.costs, pb_.x[static_cast<std::size_t>(k)], pb_.y[static_cast<std::size_t>(k)], cgx, cgy);
+        if (c < p.safe_clearance_m) {
+          // Residual safe - c, its row -(cgx d x_k + cgy d y_k).
+          for (int j = 0; j < k; ++j) {
+            const std::size_t q = static_cast<std::size_t>(j);
+            cv[q] = -(cgx * xv[q] + cgy * yv[q]);
+            cw[q] = -(cgx * xw[q] + cgy * yw[q]);
+          }
+          AddPositionRow(p.w_clearance, p.safe_clearance_m - c, cv.data(), cw.data(), k);
+        }
+      }
+    }
+    const double dv_max = pb_.robot->max_accel_mps2 * dt, dw_max = pb_.robot->max_turn_accel_rps2 * dt;
+    for (int k = 0; k < N_; ++k) {
+      const double dv = v[k] - (k == 0 ? pb_.v0 : v[k - 1]), dw = w[k] - (k == 0 ? pb_.w0 : w[k - 1]);
+      AddDifferenceRow(p.w_smooth_v, dv, k, 0);
+      AddDifferenceRow(p.w_smooth_w, dw, N_ + k, N_);
+      if (pb_.penalize_limits) {
+        // The penalty's residual is the excess over the limit, its row that of the change while
+        // the limit is exceeded.
+        if (std::fabs(dv) > dv_max) AddDifferenceRow(p.w_accel_penalty, dv - std::copysign(dv_max, dv), k, 0);
+        if (std::fabs(dw) > dw_max) AddDifferenceRow(p.w_accel_penalty, dw - std::copysign(dw_max, dw), N_ + k, N_);
+      }
+    }
+  }
+
+  // Solves (H + lambda diag(H) + lambda I) step = -g over the free variables (held ones get 0)
+  // by Cholesky; false if the damped matrix is not positive definite.
+  bool DampedStep(const std::vector<char>& held, double lambda, std::vector<double>& step) {
+    const int n = n_;
+    const std::size_t sn = static_cast<std::size_t>(n);
+    chol_.resize(sn * sn);
+    double* const l = chol_.data();  // lower triangle, row-major
+    const double* const h = h_.data();
+    const char* const fixed = held.data();
+    double* const x = step.data();
+    for (int a = 0; a < n; ++a)
+      for (int b = a; b < n; ++b) {
+        const bool free = !fixed[a] && !fixed[b];
+        double v = free ? h[static_cast<std::size_t>(a) * sn + b] : 0.0;
+        if (a == b) v = free ? v * (1.0 + lambda) + lambda : 1.0;
+        l[static_cast<std::size_t>(b) * sn + a] = v;
+      }
+    for (int j = 0; j < n; ++j) {
+      double* const lj = l + static_cast<std::size_t>(j) * sn;
+      double d = lj[j];
+      for (int k = 0; k < j; ++k) d -= lj[k] * lj[k];
+      if (!(d > 0.0)) return false;
+      d = std::sqrt(d);
+      lj[j] = d;
+      for (int i = j + 1; i < n; ++i) {
+        double* const li = l + static_cast<std::size_t>(i) * sn;
+        double v = li[j];
+        for (int k = 0; k < j; ++k) v -= li[k] * lj[k];
+        li[j] = v / d;
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      const double* const li = l + static_cast<std::size_t>(i) * sn;
+      double v = fixed[i] ? 0.0 : -g_[static_cast<std::size_t>(i)];
+      for (int k = 0; k < i; ++k) v -= li[k] * x[k];
+      x[i] = v / li[i];
+    }
+    for (int i = n - 1; i >= 0; --i) {
+      double v = x[i];
+      for (int k = i + 1; k < n; ++k) v -= l[static_cast<std::size_t>(k) * sn + i] * x[k];
+      x[i] = v / l[static_cast<std::size_t>(i) * sn + i];
+    }
+    for (int i = 0; i < n; ++i)
+      if (fixed[i]) x[i] = 0.0;
+    return true;
+  }
+
+  Problem& pb_;
+  const std::vector<double>& lo_;
+  const std::vector<double>& hi_;
+  const int N_, n_;
+  std::vector<double> h_, g_, chol_;
+  std::vector<double> xv_, xw_, yv_, yw_, cv_, cw_, ax_, bx_;  // rows of one step, and A_i, B_i
+};
+
+}  // namespace
+
+namespace {
 Problem MakeProblem(const KinoParams& p, const sim::RobotParams& robot, const sim::Pose2& start, double v0, double w0,
                     const std::vector<sim::Vec2>& path, const CostGrid* costs) {
   const int N = p.steps;
   Problem pb{&p, &robot, start, v0, w0, {}, costs, 0, std::vector<double>(N + 1), std::vector<double>(N + 1),
-             std::vector<double>(N + 1), {}, {}, {}, {}, p.algorithm == "lbfgs"};
+             std::vector<double>(N + 1), {}, {}, {}, {}, p.algorithm == "lbfgs" || p.algorithm == "gauss_newton"};
   pb.ref.resize(N + 1);
   // The reference moves along x_A* from the path's start (the robot), its speed ramping from the
   // current speed to the reference speed at the acceleration limit: a straight path is then
@@ -263,23 +470,28 @@ KinoResult PlanKinodynamic(const KinoParams& p, const sim::RobotParams& robot, c
     }
   }
 
-  const nlopt_algorithm algorithm = p.algorithm == "lbfgs"   ? NLOPT_LD_LBFGS
-                                    : p.algorithm == "ccsaq" ? NLOPT_LD_CCSAQ
-                                                             : NLOPT_LD_SLSQP;
-  nlopt_opt opt = nlopt_create(algorithm, n);
-  nlopt_set_lower_bounds(opt, lo.data());
-  nlopt_set_upper_bounds(opt, hi.data());
-  nlopt_set_min_objective(opt, Objective, &pb);
-  std::vector<double> tol(4 * N, 1e-9);
-  if (algorithm != NLOPT_LD_LBFGS) nlopt_add_inequality_mconstraint(opt, 4 * N, AccelerationLimits, &pb, tol.data());
-  nlopt_set_maxeval(opt, p.max_evaluations);
-  nlopt_set_ftol_rel(opt, p.ftol_rel);
-  double best = 0.0;
-  const nlopt_result status = nlopt_optimize(opt, u.data(), &best);
-  nlopt_destroy(opt);
+  bool converged = false;
+  if (p.algorithm == "gauss_newton") {
+    converged = GaussNewton(pb, lo, hi).Solve(u);
+  } else {
+    const nlopt_algorithm algorithm = p.algorithm == "lbfgs"   ? NLOPT_LD_LBFGS
+                                      : p.algorithm == "ccsaq" ? NLOPT_LD_CCSAQ
+                                                               : NLOPT_LD_SLSQP;
+    nlopt_opt opt = nlopt_create(algorithm, n);
+    nlopt_set_lower_bounds(opt, lo.data());
+    nlopt_set_upper_bounds(opt, hi.data());
+    nlopt_set_min_objective(opt, Objective, &pb);
+    std::vector<double> tol(4 * N, 1e-9);
+    if (algorithm != NLOPT_LD_LBFGS) nlopt_add_inequality_mconstraint(opt, 4 * N, AccelerationLimits, &pb, tol.data());
+    nlopt_set_maxeval(opt, p.max_evaluations);
+    nlopt_set_ftol_rel(opt, p.ftol_rel);
+    double best = 0.0;
+    converged = nlopt_optimize(opt, u.data(), &best) > 0;
+    nlopt_destroy(opt);
+  }
 
   KinoResult r;
-  r.converged = status > 0;
+  r.converged = converged;
   r.evaluations = pb.evaluations;
   // Whatever NLopt returned, the controls handed on must respect every limit.
   double prev_v = v0, prev_w = w0;

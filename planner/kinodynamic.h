@@ -1,7 +1,7 @@
 // The kinodynamic planner: the x_kino of the paper (Section III-B). Given the A* path x_A* as
 // a reference, it optimizes the robot's speed and turn-rate commands over a short horizon so
 // that the unicycle follows the reference under its speed, turn-rate and acceleration limits
-// and keeps clear of mapped obstacles. Solved with NLopt (L-BFGS by default; docs/PLANNER.md says why).
+// and keeps clear of mapped obstacles. Solved with NLopt (L-BFGS by default) or by Gauss-Newton (docs/PLANNER.md says why).
 #pragma once
 
 #include <string>
@@ -23,10 +23,12 @@ struct KinoParams {
   double w_smooth_w = 0.1;    // per (rad/s)2 of turn-rate change between steps
   double w_clearance = 20.0;  // per m2 of intrusion into the safety clearance
   double safe_clearance_m = 0.6;
-  // NLopt algorithm: "slsqp" (acceleration limits as exact linear constraints), "ccsaq" (the
-  // same constraints, conservative convex approximations) or "lbfgs" (limits as penalties).
+  // The solver: an NLopt algorithm, "lbfgs" (acceleration limits as penalties), "slsqp" (as exact
+  // linear constraints) or "ccsaq" (the same constraints, conservative convex approximations),
+  // or "gauss_newton" (ours: Levenberg-Marquardt on the objective's squares, bounds by
+  // projection, limits as penalties; docs/PLANNER.md says why it is not the default).
   std::string algorithm = "lbfgs";
-  double w_accel_penalty = 200.0;  // lbfgs only: per (excess speed change)^2
+  double w_accel_penalty = 200.0;  // gauss_newton and lbfgs: per (excess speed change)^2
   int max_evaluations = 80;
   double ftol_rel = 1e-3;
 };
@@ -38,7 +40,7 @@ struct KinoResult {
   double discrepancy_m = 0.0;                  // D of Eq. 9: sum over i of |x_A*,i - x_kino,i|
   double cost = 0.0;
   int evaluations = 0;
-  bool converged = false;                      // NLopt reported success
+  bool converged = false;                      // the solver reported success
 };
 
 // The point at arc length s along a polyline (clamped to its ends).

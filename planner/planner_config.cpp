@@ -35,7 +35,7 @@ void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
   r.Add(k + "map.clear_core", &c.map.clear_core, 0, 1, "occupied cells are cleared only by beams this near their centre (cells)");
   r.Add(k + "map.latch_range_m", &c.map.latch_range_m, 0, 20, "returns this close latch their cell occupied for good");
   r.Add(k + "map.max_trace_m", &c.map.max_trace_m, 1, 100, "free space traced along beams up to this range");
-  r.Add(k + "kino.ftol_rel", &c.kino.ftol_rel, 1e-9, 1, "NLopt relative tolerance on the cost");
+  r.Add(k + "kino.ftol_rel", &c.kino.ftol_rel, 1e-9, 1, "relative decrease of the cost at which a solve stops");
   r.Add(k + "cost.hard_clearance_m", &c.cost.hard_clearance_m, 0, 5, "A*: blocked closer than this to an occupied cell");
   r.Add(k + "cost.soft_clearance_m", &c.cost.soft_clearance_m, 0, 10, "A*: penalized closer than this");
   r.Add(k + "cost.clearance_weight", &c.cost.clearance_weight, 0, 100, "A*: penalty at the hard clearance");
@@ -73,8 +73,8 @@ void RegisterPlannerConfig(sim::ConfigRegistry& r, PlannerConfig& c) {
   r.Add(k + "kino.w_smooth_w", &c.kino.w_smooth_w, 0, 1000, "turn-rate-change weight");
   r.Add(k + "kino.w_clearance", &c.kino.w_clearance, 0, 10000, "clearance penalty weight");
   r.Add(k + "kino.safe_clearance_m", &c.kino.safe_clearance_m, 0, 5, "clearance the trajectory keeps");
-  r.Add(k + "kino.algorithm", &c.kino.algorithm, {"lbfgs", "slsqp", "ccsaq"}, "NLopt algorithm");
-  r.Add(k + "kino.max_evaluations", &c.kino.max_evaluations, 1, 10000, "NLopt evaluation budget");
+  r.Add(k + "kino.algorithm", &c.kino.algorithm, {"lbfgs", "slsqp", "ccsaq", "gauss_newton"}, "solver: an NLopt algorithm or our Gauss-Newton");
+  r.Add(k + "kino.max_evaluations", &c.kino.max_evaluations, 1, 10000, "objective evaluation budget per solve");
   // Each kind's own, in the registry's order.
   for (const PlannerKind& kind : PlannerKinds())
     if (kind.register_params) kind.register_params(r, c.kinds.Find(kind.name), k + kind.name + ".");

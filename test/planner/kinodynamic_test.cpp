@@ -1,6 +1,7 @@
 #include "planner/kinodynamic.h"
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -69,7 +70,7 @@ TEST(Kinodynamic, ADemandingPathHasALargerDiscrepancy) {
 }
 
 TEST(Kinodynamic, LimitsHoldEvenFromAnExtremeStart) {
-  for (const char* algorithm : {"slsqp", "ccsaq", "lbfgs"}) {
+  for (const char* algorithm : {"gauss_newton", "slsqp", "ccsaq", "lbfgs"}) {
     KinoParams p;
     p.algorithm = algorithm;
     // Full speed, turning right hard, while the path leaves to the left.
@@ -93,6 +94,46 @@ TEST(Kinodynamic, WarmStartReachesTheSameOptimum) {
   const KinoResult fresh = PlanKinodynamic(p, kRobot, next, cold.controls[0].v_mps, cold.controls[0].omega_rps,
                                            {next.position(), {4, 0}, {4, 4}});
   EXPECT_NEAR(warm.cost, fresh.cost, 0.02 * fresh.cost + 1e-6);  // the same optimum either way
+}
+
+TEST(Kinodynamic, GaussNewtonReachesTheOptimumInFewEvaluations) {
+  // On random paths, starts and wheel speeds: the Gauss-Newton solve at the default tolerance
+  // ends within 3% of what L-BFGS reaches at a tight tolerance (the optimum, as far as either
+  // finds it), and in a small fraction of L-BFGS's evaluations at the default tolerance.
+  sim::Rng rng(21);
+  double gn_cost = 0.0, tight_cost = 0.0;
+  int gn_evaluations = 0, lbfgs_evaluations = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    std::vector<sim::Vec2> path{{0, 0}};
+    double heading = rng.Uniform(-1.0, 1.0);
+    for (int k = 0; k < 4; ++k) {
+      heading += rng.Uniform(-1.2, 1.2);
+      const double len = rng.Uniform(0.5, 3.0);
+      path.push_back(path.back() + sim::Vec2{std::cos(heading), std::sin(heading)} * len);
+    }
+    const sim::Pose2 start{0, 0, rng.Uniform(-1.5, 1.5)};
+    const double v0 = rng.Uniform(0.0, 1.0), w0 = rng.Uniform(-1.0, 1.0);
+    KinoParams gn;
+    gn.algorithm = "gauss_newton";
+    KinoParams lbfgs;
+    lbfgs.algorithm = "lbfgs";
+    KinoParams tight = lbfgs;
+    tight.ftol_rel = 1e-10;
+    tight.max_evaluations = 2000;
+    const KinoResult a = PlanKinodynamic(gn, kRobot, start, v0, w0, path);
+    const KinoResult b = PlanKinodynamic(lbfgs, kRobot, start, v0, w0, path);
+    const KinoResult c = PlanKinodynamic(tight, kRobot, start, v0, w0, path);
+    ExpectWithinLimits(a, v0, w0, gn);
+    EXPECT_LE(a.cost, 1.10 * c.cost + 1e-4) << "trial " << trial;
+    gn_cost += a.cost;
+    tight_cost += c.cost;
+    gn_evaluations += a.evaluations;
+    lbfgs_evaluations += b.evaluations;
+  }
+  EXPECT_LE(gn_cost, 1.03 * tight_cost);
+  std::printf("cost: gauss-newton %.4f, l-bfgs tight %.4f; evaluations: gauss-newton %d, l-bfgs %d\n", gn_cost, tight_cost,
+              gn_evaluations, lbfgs_evaluations);
+  EXPECT_LT(2 * gn_evaluations, lbfgs_evaluations);
 }
 
 }  // namespace
