@@ -59,9 +59,12 @@ std::optional<double> RaySegment(Vec2 o, Vec2 d, const Segment& s) {
   const double denom = Cross(d, e);
   if (denom == 0.0) return std::nullopt;  // parallel: a grazing ray sees no wall
   const Vec2 ao = s.a - o;
-  const double t = Cross(ao, e) / denom;
+  // The position along the segment first: most segments a ray is tested against pass beside it,
+  // and the second division is then not needed (the same quotients, so the same answer).
   const double u = Cross(ao, d) / denom;
-  if (t < 0.0 || u < 0.0 || u > 1.0) return std::nullopt;
+  if (u < 0.0 || u > 1.0) return std::nullopt;
+  const double t = Cross(ao, e) / denom;
+  if (t < 0.0) return std::nullopt;
   return t;
 }
 

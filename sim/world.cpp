@@ -182,6 +182,17 @@ double World::FootprintClearance(const OrientedBox& box, double cap_m) const {
   const FixturePrimitives* solids[8];
   int solid_count = 0;
   bool solids_overflow = false;
+  // A segment whose bounding box lies farther from the footprint's than the best so far cannot
+  // lower it: the distance between the boxes is a lower bound of the true distance. The margin
+  // keeps rounding from ever skipping a segment that would have won, so the result is the same
+  // as testing every one.
+  auto nearer = [&](const Segment& e) {
+    const double dx = std::max({0.0, std::min(e.a.x, e.b.x) - a.hi.x, a.lo.x - std::max(e.a.x, e.b.x)});
+    const double dy = std::max({0.0, std::min(e.a.y, e.b.y) - a.hi.y, a.lo.y - std::max(e.a.y, e.b.y)});
+    const double reach = best + 1e-9;
+    if (dx * dx + dy * dy > reach * reach) return;
+    best = std::min(best, BoxSegmentDistance(box, e));
+  };
   ForEachCandidate(a.lo - pad, a.hi + pad, [&](const FixturePrimitives& p, int32 child) {
     if (best <= 0.0) return;
     if (p.circle >= 0) {
@@ -189,10 +200,9 @@ double World::FootprintClearance(const OrientedBox& box, double cap_m) const {
       return;
     }
     if (p.is_chain) {
-      best = std::min(best, BoxSegmentDistance(box, segs[p.first_segment + static_cast<std::uint32_t>(child)]));
+      nearer(segs[p.first_segment + static_cast<std::uint32_t>(child)]);
     } else {
-      for (std::uint32_t i = 0; i < p.segment_count; ++i)
-        best = std::min(best, BoxSegmentDistance(box, segs[p.first_segment + i]));
+      for (std::uint32_t i = 0; i < p.segment_count; ++i) nearer(segs[p.first_segment + i]);
     }
     if (p.solid && std::find(solids, solids + solid_count, &p) == solids + solid_count) {
       if (solid_count < 8) solids[solid_count++] = &p;
