@@ -54,6 +54,16 @@ class CostGrid {
   // rebuilt once.
   void Block(const std::vector<std::pair<sim::Vec2, double>>& places, double radius_m);
 
+  // A copy holding the window and its clearances alone: what x_kino reads while the robot
+  // tracks a plan between cycles, a quarter of the whole grid's bytes. Its costs, risks and
+  // search tables are empty: only grid(), Clearance and ClearanceAt may be asked of it.
+  CostGrid ClearanceField() const {
+    CostGrid c;
+    c.grid_ = grid_;
+    c.clearance_m_ = clearance_m_;
+    return c;
+  }
+
   // For the searches (Dijkstra, A*): the costs with a blocked border one cell wide, at padded
   // index (x + 1) + (y + 1) * (nx + 2), so that neighbours need no bounds check; and per padded
   // cell its allowed moves as bits k of the searches' 8 directions (into a cell not blocked,

@@ -130,6 +130,9 @@ void Planner::Cycle(const sim::World& world, const sim::EpisodeState& state) {
     s.recorded.push_back(d);
   }
   s.last = std::move(d);
+  // Until the next cycle only the tracker reads this grid, and only its clearances: keep those
+  // alone, so that a snapshot taken before the next cycle holds a quarter of the bytes.
+  s.plan.costs = std::make_shared<const CostGrid>(s.plan.costs->ClearanceField());
 }
 
 void Planner::Activate(PolicyKind kind, const PolicyEval& eval, double now) {

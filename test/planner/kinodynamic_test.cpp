@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include "planner/robot_map.h"
 #include "sim/rng.h"
+#include "sim/terrain.h"
 
 namespace mldm::planner {
 namespace {
@@ -134,6 +136,34 @@ TEST(Kinodynamic, GaussNewtonReachesTheOptimumInFewEvaluations) {
   std::printf("cost: gauss-newton %.4f, l-bfgs tight %.4f; evaluations: gauss-newton %d, l-bfgs %d\n", gn_cost, tight_cost,
               gn_evaluations, lbfgs_evaluations);
   EXPECT_LT(2 * gn_evaluations, lbfgs_evaluations);
+}
+
+TEST(Kinodynamic, TheClearanceFieldAloneGivesTheSameSolution) {
+  // Between cycles the tracker keeps only the cost grid's clearances (CostGrid::ClearanceField):
+  // x_kino planned with them must be the one planned with the whole grid, bit for bit, near walls.
+  RobotMap map({0, 0}, {20, 10}, MapParams{});
+  const auto& g = map.grid();
+  for (int y = 0; y < g.ny; ++y)
+    for (int x = 0; x < g.nx; ++x) map.Set(x, y, CellState::kFree);
+  for (double x = 4.0; x <= 16.0; x += 0.25) map.Set(g.CellX(x), g.CellY(3.1), CellState::kOccupied);
+  const sim::TerrainBelief terrain(sim::GridSpec::Covering({0, 0}, {20, 10}, 0.5));
+  const CostGrid full(map, terrain, sim::TerrainSensorParams{}, CostParams{}, {0, 0}, {20, 10}, 1.5);
+  const CostGrid slim = full.ClearanceField();
+  for (const char* algorithm : {"lbfgs", "gauss_newton"}) {
+    KinoParams p;
+    p.algorithm = algorithm;
+    const std::vector<sim::Vec2> path{{2, 4}, {8, 3.6}, {14, 4.2}};
+    const KinoResult a = PlanKinodynamic(p, kRobot, {2, 4, -0.1}, 0.6, 0.0, path, &full);
+    const KinoResult b = PlanKinodynamic(p, kRobot, {2, 4, -0.1}, 0.6, 0.0, path, &slim);
+    ASSERT_EQ(a.controls.size(), b.controls.size());
+    for (std::size_t k = 0; k < a.controls.size(); ++k) {
+      EXPECT_EQ(a.controls[k].v_mps, b.controls[k].v_mps) << algorithm << " step " << k;
+      EXPECT_EQ(a.controls[k].omega_rps, b.controls[k].omega_rps) << algorithm << " step " << k;
+    }
+    EXPECT_EQ(a.cost, b.cost) << algorithm;
+    const KinoResult none = PlanKinodynamic(p, kRobot, {2, 4, -0.1}, 0.6, 0.0, path);
+    EXPECT_NE(a.cost, none.cost) << algorithm << ": the wall must matter for the test to mean anything";
+  }
 }
 
 }  // namespace
