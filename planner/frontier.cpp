@@ -57,19 +57,34 @@ double ViewGain(const RobotMap& map, sim::Vec2 p, double radius_m, bool unknown_
   const int r = static_cast<int>(std::ceil(radius_m / g.resolution_m));
   const int cx = g.CellX(p.x), cy = g.CellY(p.y);
   const ViewLines& lines = LinesWithin(r);
+  // The (2r + 1)^2 cells around the centre read once, row by row (cells off the map are
+  // unknown and unseen, as State and Seen have them); every test below reads this copy.
+  const int w = 2 * r + 1;
+  thread_local std::vector<CellState> state;
+  thread_local std::vector<std::uint8_t> seen;
+  state.assign(static_cast<std::size_t>(w) * w, CellState::kUnknown);
+  if (!unknown_only) seen.assign(static_cast<std::size_t>(w) * w, 0);
+  const int x0 = std::max(0, cx - r), x1 = std::min(g.nx - 1, cx + r);
+  for (int y = std::max(0, cy - r); y <= std::min(g.ny - 1, cy + r) && x0 <= x1; ++y) {
+    const std::size_t row = static_cast<std::size_t>(y - cy + r) * w + (x0 - cx + r);
+    map.StateRow(x0, x1, y, state.data() + row);
+    if (!unknown_only) map.SeenRow(x0, x1, y, seen.data() + row);
+  }
+  auto at = [&](int ox, int oy) { return static_cast<std::size_t>(oy + r) * w + (ox + r); };
   int unknown = 0;
   for (int y = cy - r; y <= cy + r; ++y)
     for (int x = cx - r; x <= cx + r; ++x) {
       if (!g.Contains(x, y)) continue;
       const sim::Vec2 c = g.Center(x, y);
-      if (sim::Norm(c - p) > radius_m || map.State(x, y) == CellState::kOccupied) continue;
-      if (unknown_only ? map.State(x, y) != CellState::kUnknown : map.Seen(x, y)) continue;
+      const CellState st = state[at(x - cx, y - cy)];
+      if (sim::Norm(c - p) > radius_m || st == CellState::kOccupied) continue;
+      if (unknown_only ? st != CellState::kUnknown : seen[at(x - cx, y - cy)] != 0) continue;
       // In view: no occupied cell on the line between the centres.
       const std::size_t line = static_cast<std::size_t>(y - cy + r) * (2 * r + 1) + (x - cx + r);
       bool visible = true;
       for (std::int32_t k = lines.first[line]; k < lines.first[line + 1]; ++k) {
         const auto [ox, oy] = lines.cells[static_cast<std::size_t>(k)];
-        if (map.State(cx + ox, cy + oy) == CellState::kOccupied) {
+        if (state[at(ox, oy)] == CellState::kOccupied) {
           visible = false;
           break;
         }
@@ -78,7 +93,6 @@ double ViewGain(const RobotMap& map, sim::Vec2 p, double radius_m, bool unknown_
     }
   return unknown * g.CellArea();
 }
-
 
 std::vector<Frontier> ExtractFrontiers(const RobotMap& map, const FrontierParams& params) {
   const sim::GridSpec& g = map.grid();

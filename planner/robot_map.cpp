@@ -98,7 +98,7 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
   thread_local std::vector<std::uint8_t> flags;  // per window cell: kHit, kMissed, kChanged
   thread_local std::vector<std::int32_t> changed;
   thread_local std::vector<std::uint8_t> ended_inside;  // per beam: its walk ended inside the map
-  constexpr std::uint8_t kHit = 1, kMissed = 2, kChanged = 4;
+  constexpr std::uint8_t kHit = 1, kMissed = 2, kChanged = 4, kLatchedNow = 8;  // kLatchedNow: lo == kLatched
   ended_inside.assign(static_cast<std::size_t>(n), 0);
   if (grid_.Contains(px, py)) {
     // The window: every cell a walk can reach, i.e. within the longest trace of the pose's cell.
@@ -120,6 +120,10 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
     std::int8_t* const lo = local.data();
     std::uint8_t* const fl = flags.data();
     for (int y = wy0; y <= wy1; ++y) logodds_.CopyRow(wx0, wx1, y, lo + static_cast<std::size_t>(y - wy0) * ww);
+    // Latched cells flagged, so that the walks below tell a cell they can pass over from its
+    // flags alone (a walk only ever unlatches; latching comes with the hits, after the walks).
+    for (std::size_t k = 0; k < local.size(); ++k)
+      if (lo[k] == kLatched) fl[k] = kLatchedNow;
     auto at = [&](int x, int y) { return static_cast<std::size_t>(y - wy0) * ww + (x - wx0); };
     for (int i = 0; i < n; ++i) {
       const double range = scan[static_cast<std::size_t>(i)];
@@ -167,10 +171,11 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
         // Most cells a walk crosses were cleared by an earlier beam: nothing more can happen to
         // them in this scan (unless latched), so they are passed over at once.
         const std::uint8_t f = fl[k];
-        if (!(f & kHit) && (!(f & kMissed) || lo[k] == kLatched) && (lo[k] <= occupied || through_core(ix, iy))) {
+        if (!(f & kHit) && (!(f & kMissed) || (f & kLatchedNow)) && (lo[k] <= occupied || through_core(ix, iy))) {
           // A latched cell is cleared only by close-range evidence, as it was made.
-          if (lo[k] == kLatched && t_next <= params_.latch_range_m) {
+          if ((f & kLatchedNow) && t_next <= params_.latch_range_m) {
             lo[k] = static_cast<std::int8_t>(clamp);
+            fl[k] &= static_cast<std::uint8_t>(~kLatchedNow);
             if (!(fl[k] & kChanged)) {
               fl[k] |= kChanged;
               changed.push_back(static_cast<std::int32_t>(k));
@@ -228,9 +233,12 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
   const int x0 = std::max(0, grid_.CellX(pose.x - radius)), x1 = std::min(grid_.nx - 1, grid_.CellX(pose.x + radius));
   const int y0 = std::max(0, grid_.CellY(pose.y - radius)), y1 = std::min(grid_.ny - 1, grid_.CellY(pose.y + radius));
   const double beams_per_rad = n / (2.0 * std::numbers::pi);
-  for (int y = y0; y <= y1; ++y)
+  thread_local std::vector<std::uint8_t> seen_row;  // each row's flags read at once
+  seen_row.resize(static_cast<std::size_t>(std::max(0, x1 - x0 + 1)));
+  for (int y = y0; y <= y1 && x0 <= x1; ++y) {
+    seen_.CopyRow(x0, x1, y, seen_row.data());
     for (int x = x0; x <= x1; ++x) {
-      if (seen_.Get(x, y)) continue;
+      if (seen_row[static_cast<std::size_t>(x - x0)]) continue;
       const sim::Vec2 d = grid_.Center(x, y) - pose.position();
       const double d2 = sim::Dot(d, d);
       if (d2 > cover2) continue;
@@ -241,6 +249,7 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
       seen_.Mutable(x, y) = 1;
       ++seen_count_;
     }
+  }
 }
 
 }  // namespace mldm::planner

@@ -48,6 +48,8 @@ class RobotMap {
   CellState StateAt(sim::Vec2 p) const;
   int LogOdds(int ix, int iy) const { return logodds_.Get(ix, iy); }
   bool Seen(int ix, int iy) const { return seen_.Get(ix, iy) != 0; }
+  // Seen for the cells x0..x1 of row iy (all on the map), into out[0 .. x1 - x0] (1: seen).
+  void SeenRow(int x0, int x1, int iy, std::uint8_t* out) const { seen_.CopyRow(x0, x1, iy, out); }
   // False when no cell of the block (TiledGrid tile) holding (ix, iy) has ever been observed:
   // lets whole-map scans skip the unexplored part of the map.
   bool BlockTouched(int ix, int iy) const { return logodds_.TileWritten(ix, iy); }

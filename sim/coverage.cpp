@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "sim/fast_math.h"
 
@@ -16,12 +17,16 @@ std::size_t CoverageMap::Update(const Pose2& pose, std::span<const float> true_r
   const double r2 = radius_m * radius_m;
   const double beams_per_rad = n / (2.0 * std::numbers::pi);
   std::size_t added = 0;
-  for (int y = y0; y <= y1; ++y) {
+  // Each row's cells read at once (a tile lookup per tile, not per cell).
+  thread_local std::vector<std::uint8_t> row;
+  row.resize(static_cast<std::size_t>(std::max(0, x1 - x0 + 1)));
+  for (int y = y0; y <= y1 && x0 <= x1; ++y) {
     const double dy = grid_.origin.y + (y + 0.5) * res - pose.y;
+    cells_.CopyRow(x0, x1, y, row.data());
     for (int x = x0; x <= x1; ++x) {
       const double dx = grid_.origin.x + (x + 0.5) * res - pose.x;
       const double d2 = dx * dx + dy * dy;
-      if (d2 > r2 || cells_.Get(x, y)) continue;
+      if (d2 > r2 || row[static_cast<std::size_t>(x - x0)]) continue;
       // Beam i points at pose.theta - pi + i * 2pi/n; take the beam nearest the cell.
       const double rel = FastAtan2(dy, dx) - pose.theta + std::numbers::pi;
       int beam = static_cast<int>(std::lround(rel * beams_per_rad)) % n;

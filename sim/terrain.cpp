@@ -53,7 +53,13 @@ double ClampedGaussianCvar(double mean, double sigma, double alpha) {
   if (!(sigma > 0.0)) return std::clamp(mean, 0.0, 1.0);
   // clamp is monotone, so the upper (1 - alpha) tail of clamp(X) is clamp of X's tail above
   // q = VaR_alpha(X). Integrate clamp(x) f(x) over [q, inf) piecewise: x on [q, 1], 1 above 1.
-  const double za = PhiInverse(alpha);
+  // VaR's quantile depends on alpha alone, and a run asks with one alpha: keep the last one's.
+  thread_local double last_alpha = std::numeric_limits<double>::quiet_NaN(), last_za = 0.0;
+  if (!(alpha == last_alpha)) {
+    last_za = PhiInverse(alpha);
+    last_alpha = alpha;
+  }
+  const double za = last_za;
   const double tail = 1.0 - alpha;
   const double z1 = (1.0 - mean) / sigma;
   const double z0 = std::max(za, (0.0 - mean) / sigma);  // below 0 the clamp gives 0
