@@ -98,7 +98,7 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
   thread_local std::vector<std::uint8_t> flags;  // per window cell: kHit, kMissed, kChanged
   thread_local std::vector<std::int32_t> changed;
   thread_local std::vector<std::uint8_t> ended_inside;  // per beam: its walk ended inside the map
-  constexpr std::uint8_t kHit = 1, kMissed = 2, kChanged = 4, kLatchedNow = 8;  // kLatchedNow: lo == kLatched
+  constexpr std::uint8_t kHit = 1, kMissed = 2, kChanged = 4;
   ended_inside.assign(static_cast<std::size_t>(n), 0);
   if (grid_.Contains(px, py)) {
     // The window: every cell a walk can reach, i.e. within the longest trace of the pose's cell.
@@ -120,10 +120,6 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
     std::int8_t* const lo = local.data();
     std::uint8_t* const fl = flags.data();
     for (int y = wy0; y <= wy1; ++y) logodds_.CopyRow(wx0, wx1, y, lo + static_cast<std::size_t>(y - wy0) * ww);
-    // Latched cells flagged, so that the walks below tell a cell they can pass over from its
-    // flags alone (a walk only ever unlatches; latching comes with the hits, after the walks).
-    for (std::size_t k = 0; k < local.size(); ++k)
-      if (lo[k] == kLatched) fl[k] = kLatchedNow;
     auto at = [&](int x, int y) { return static_cast<std::size_t>(y - wy0) * ww + (x - wx0); };
     for (int i = 0; i < n; ++i) {
       const double range = scan[static_cast<std::size_t>(i)];
@@ -171,11 +167,10 @@ void RobotMap::Integrate(const sim::Pose2& pose, const std::vector<float>& scan,
         // Most cells a walk crosses were cleared by an earlier beam: nothing more can happen to
         // them in this scan (unless latched), so they are passed over at once.
         const std::uint8_t f = fl[k];
-        if (!(f & kHit) && (!(f & kMissed) || (f & kLatchedNow)) && (lo[k] <= occupied || through_core(ix, iy))) {
+        if (!(f & kHit) && (!(f & kMissed) || lo[k] == kLatched) && (lo[k] <= occupied || through_core(ix, iy))) {
           // A latched cell is cleared only by close-range evidence, as it was made.
-          if ((f & kLatchedNow) && t_next <= params_.latch_range_m) {
+          if (lo[k] == kLatched && t_next <= params_.latch_range_m) {
             lo[k] = static_cast<std::int8_t>(clamp);
-            fl[k] &= static_cast<std::uint8_t>(~kLatchedNow);
             if (!(fl[k] & kChanged)) {
               fl[k] |= kChanged;
               changed.push_back(static_cast<std::int32_t>(k));
