@@ -114,6 +114,9 @@ class ViewMemo {
       for (const ViewCell& v : stencil_) {
         const int cx = x + v.dx, cy = y + v.dy;
         if (!g.Contains(cx, cy)) continue;
+        // A cell with nothing left to cover adds exactly 0 to every sum of this memo, and whether
+        // it is marked collected matters to nothing but such sums: it is left out of the list.
+        if (irm_.At(cx, cy).uncovered_m2 == 0.0f) continue;
         bool visible = true;
         for (const auto& [bx, by] : v.between)
           if (g.Contains(x + bx, y + by) && irm_.At(x + bx, y + by).opaque) {
