@@ -48,13 +48,22 @@ CostGrid::CostGrid(const RobotMap& map, const sim::TerrainBelief& terrain, const
   terrain_y.resize(static_cast<std::size_t>(grid_.ny));
   for (int x = 0; x < grid_.nx; ++x) terrain_x[static_cast<std::size_t>(x)] = tg.CellX(grid_.Center(x, 0).x);
   for (int y = 0; y < grid_.ny; ++y) terrain_y[static_cast<std::size_t>(y)] = tg.CellY(grid_.Center(0, y).y);
-  for (int y = 0; y < grid_.ny; ++y)
+  // Each window row's terrain cells read at once: its columns map to a run of terrain columns
+  // (terrain_x does not decrease along x), copied from the belief's tiles in one go.
+  thread_local std::vector<sim::FeatureBelief> terrain_row;
+  const int tx_lo = grid_.nx > 0 ? std::max(0, terrain_x.front()) : 0;
+  const int tx_hi = grid_.nx > 0 ? std::min(tg.nx - 1, terrain_x.back()) : -1;
+  terrain_row.resize(static_cast<std::size_t>(std::max(0, tx_hi - tx_lo + 1)));
+  for (int y = 0; y < grid_.ny; ++y) {
+    const int ty = terrain_y[static_cast<std::size_t>(y)];
+    const bool row_in = ty >= 0 && ty < tg.ny && tx_lo <= tx_hi;
+    if (row_in) terrain.cells().CopyRow(tx_lo, tx_hi, ty, terrain_row.data());
     for (int x = 0; x < grid_.nx; ++x) {
       const std::size_t i = grid_.Index(x, y);
-      const int tx = terrain_x[static_cast<std::size_t>(x)], ty = terrain_y[static_cast<std::size_t>(y)];
+      const int tx = terrain_x[static_cast<std::size_t>(x)];
       double risk = p.unobserved_risk;
-      if (tg.Contains(tx, ty)) {
-        const sim::FeatureBelief b = terrain.At(tx, ty);
+      if (row_in && tg.Contains(tx, ty)) {
+        const sim::FeatureBelief& b = terrain_row[static_cast<std::size_t>(tx - tx_lo)];
         if (b.weight > 0.0f) risk = cached ? b.risk : terrain.PerceivedRisk(tx, ty, sensor);  // observed
       }
       risk_[i] = static_cast<float>(risk);
@@ -68,6 +77,7 @@ CostGrid::CostGrid(const RobotMap& map, const sim::TerrainBelief& terrain, const
       if (state[i] == CellState::kUnknown) mult *= p.unknown_cost;
       cost_[i] = static_cast<float>(mult);
     }
+  }
   MakeSearchTables();
 }
 
