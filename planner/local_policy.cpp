@@ -28,31 +28,57 @@ LocalIrm::LocalIrm(const RobotMap& map, const CostGrid& costs, sim::Vec2 center,
     const int x = mx - ox, y = my - oy;
     return cg.Contains(x, y) ? costs.Risk(x, y) : 0.0f;
   };
-  for (int y = 0; y < grid_.ny; ++y)
+  // The first map column and row of each local column and row, and the map rows read a row at
+  // a time (states and seen flags) over the columns the local grid spans. The counts and the
+  // maximum below do not depend on the order the map cells come in.
+  std::vector<int> mx0(static_cast<std::size_t>(grid_.nx)), my0(static_cast<std::size_t>(grid_.ny));
+  for (int x = 0; x < grid_.nx; ++x) mx0[static_cast<std::size_t>(x)] = mg.CellX(grid_.origin.x + x * p.cell_m + 1e-9);
+  for (int y = 0; y < grid_.ny; ++y) my0[static_cast<std::size_t>(y)] = mg.CellY(grid_.origin.y + y * p.cell_m + 1e-9);
+  const int lo_x = grid_.nx > 0 ? std::max(0, mx0.front()) : 0;
+  const int hi_x = grid_.nx > 0 ? std::min(mg.nx - 1, mx0.back() + per - 1) : -1;
+  thread_local std::vector<CellState> states;
+  thread_local std::vector<std::uint8_t> seen;
+  states.resize(static_cast<std::size_t>(std::max(0, hi_x - lo_x + 1)));
+  seen.resize(states.size());
+  struct Tally {
+    int free_unseen = 0, unknown = 0, known_free = 0;
+    float risk = 0.0f;
+    bool opaque = false;
+  };
+  std::vector<Tally> tally(static_cast<std::size_t>(grid_.nx));
+  for (int y = 0; y < grid_.ny; ++y) {
+    std::fill(tally.begin(), tally.end(), Tally{});
+    for (int dy = 0; dy < per; ++dy) {
+      const int my = my0[static_cast<std::size_t>(y)] + dy;
+      if (my < 0 || my >= mg.ny || lo_x > hi_x) continue;
+      map.StateRow(lo_x, hi_x, my, states.data());
+      map.SeenRow(lo_x, hi_x, my, seen.data());
+      for (int x = 0; x < grid_.nx; ++x) {
+        Tally& t = tally[static_cast<std::size_t>(x)];
+        for (int dx = 0; dx < per; ++dx) {
+          const int mx = mx0[static_cast<std::size_t>(x)] + dx;
+          if (mx < 0 || mx >= mg.nx) continue;
+          const CellState st = states[static_cast<std::size_t>(mx - lo_x)];
+          if (st == CellState::kOccupied) t.opaque = true;
+          else if (!seen[static_cast<std::size_t>(mx - lo_x)]) (st == CellState::kFree ? t.free_unseen : t.unknown)++;
+          t.known_free += st == CellState::kFree;
+          t.risk = std::max(t.risk, risk_of(mx, my));
+        }
+      }
+    }
     for (int x = 0; x < grid_.nx; ++x) {
       LocalCell& cell = cells_[grid_.Index(x, y)];
-      const sim::Vec2 c = grid_.Center(x, y);
-      cell.traversable = !costs.BlockedAt(c);
-      const int mx0 = mg.CellX(grid_.origin.x + x * p.cell_m + 1e-9), my0 = mg.CellY(grid_.origin.y + y * p.cell_m + 1e-9);
-      int free_unseen = 0, unknown = 0, known_free = 0;
-      float risk = 0.0f;
-      for (int dy = 0; dy < per; ++dy)
-        for (int dx = 0; dx < per; ++dx) {
-          const int mx = mx0 + dx, my = my0 + dy;
-          if (!mg.Contains(mx, my)) continue;
-          const CellState st = map.State(mx, my);
-          if (st == CellState::kOccupied) cell.opaque = true;
-          else if (!map.Seen(mx, my)) (st == CellState::kFree ? free_unseen : unknown)++;
-          known_free += st == CellState::kFree;
-          risk = std::max(risk, risk_of(mx, my));
-        }
+      const Tally& t = tally[static_cast<std::size_t>(x)];
+      cell.traversable = !costs.BlockedAt(grid_.Center(x, y));
+      cell.opaque = t.opaque;
       // Unknown space counts as coverable only in cells clear of walls that the map also knows
       // free space in (the edge of the known): the unknown inside or behind a wall can never be
       // seen, and the LiDAR maps open space far beyond the coverage radius anyway.
-      const int uncovered = free_unseen + (cell.opaque || known_free == 0 ? 0 : unknown);
+      const int uncovered = t.free_unseen + (t.opaque || t.known_free == 0 ? 0 : t.unknown);
       cell.uncovered_m2 = static_cast<float>(uncovered * mg.CellArea());
-      cell.risk = risk;
+      cell.risk = t.risk;
     }
+  }
 }
 
 double LocalIrm::TotalUncoveredM2() const {
