@@ -22,6 +22,43 @@ bool IsFrontierCell(const RobotMap& map, int x, int y, bool map_source) {
   return false;
 }
 
+// IsFrontierCell for every cell of the rectangle [x0, x1] x [y0, y1] (on the map), into
+// out[(y - y0) * (x1 - x0 + 1) + (x - x0)], from the map's rows read once with a cell's margin
+// around the rectangle: the same tests on the same cells.
+void MarkFrontierCells(const RobotMap& map, int x0, int x1, int y0, int y1, bool map_source, std::uint8_t* out) {
+  const sim::GridSpec& g = map.grid();
+  const int w = x1 - x0 + 3, h = y1 - y0 + 3;  // with the margin
+  thread_local std::vector<CellState> st;
+  thread_local std::vector<std::uint8_t> seen, inside;
+  st.assign(static_cast<std::size_t>(w) * h, CellState::kUnknown);
+  seen.assign(st.size(), 0);
+  inside.assign(st.size(), 0);
+  const int rx0 = std::max(0, x0 - 1), rx1 = std::min(g.nx - 1, x1 + 1);
+  for (int y = std::max(0, y0 - 1); y <= std::min(g.ny - 1, y1 + 1); ++y) {
+    const std::size_t row = static_cast<std::size_t>(y - y0 + 1) * w + (rx0 - x0 + 1);
+    map.StateRow(rx0, rx1, y, st.data() + row);
+    map.SeenRow(rx0, rx1, y, seen.data() + row);
+    std::fill_n(inside.data() + row, rx1 - rx0 + 1, 1);
+  }
+  const std::ptrdiff_t step[4] = {1, -1, w, -w};
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      const std::size_t c = static_cast<std::size_t>(y - y0 + 1) * w + (x - x0 + 1);
+      std::uint8_t mark = 0;
+      if (st[c] == CellState::kFree && (map_source || seen[c]))
+        for (const std::ptrdiff_t d : step) {
+          const std::size_t n = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(c) + d);
+          if (!inside[n]) continue;
+          const CellState s = st[n];
+          if (map_source ? s == CellState::kUnknown : (!seen[n] && s != CellState::kOccupied)) {
+            mark = 1;
+            break;
+          }
+        }
+      out[static_cast<std::size_t>(y - y0) * (x1 - x0 + 1) + (x - x0)] = mark;
+    }
+}
+
 // In view: the straight line between the centres of cells a and b crosses no occupied cell,
 // the cells crossed being a + round((b - a) k / n) for k = 1..n-1, n = max(|bx - ax|, |by - ay|).
 // Those offsets, for every b within r cells of a, are worked out once per r and thread.
@@ -225,9 +262,13 @@ std::vector<Frontier> FrontierCache::Extract(const RobotMap& map, const Frontier
       dirty[i] = 1;
       const int cx0 = std::max(0, x * R - 1), cx1 = std::min(g.nx - 1, x * R + R);
       const int cy0 = std::max(0, y * R - 1), cy1 = std::min(g.ny - 1, y * R + R);
+      if (cx0 > cx1 || cy0 > cy1) continue;
+      thread_local std::vector<std::uint8_t> fresh;
+      fresh.resize(static_cast<std::size_t>(cx1 - cx0 + 1) * (cy1 - cy0 + 1));
+      MarkFrontierCells(map, cx0, cx1, cy0, cy1, map_source, fresh.data());
       for (int cy = cy0; cy <= cy1; ++cy)
         for (int cx = cx0; cx <= cx1; ++cx) {
-          const std::uint8_t mark = IsFrontierCell(map, cx, cy, map_source);
+          const std::uint8_t mark = fresh[static_cast<std::size_t>(cy - cy0) * (cx1 - cx0 + 1) + (cx - cx0)];
           if (m.marks.Get(cx, cy) != mark) m.marks.Mutable(cx, cy) = mark;  // untouched tiles stay shared
         }
     }
