@@ -53,22 +53,32 @@ double ClampedGaussianCvar(double mean, double sigma, double alpha) {
   if (!(sigma > 0.0)) return std::clamp(mean, 0.0, 1.0);
   // clamp is monotone, so the upper (1 - alpha) tail of clamp(X) is clamp of X's tail above
   // q = VaR_alpha(X). Integrate clamp(x) f(x) over [q, inf) piecewise: x on [q, 1], 1 above 1.
-  // VaR's quantile depends on alpha alone, and a run asks with one alpha: keep the last one's.
-  thread_local double last_alpha = std::numeric_limits<double>::quiet_NaN(), last_za = 0.0;
+  // VaR's quantile depends on alpha alone, and a run asks with one alpha: keep the last one's,
+  // with Phi and phi there (z0 is the quantile whenever the mean is not far below 0).
+  thread_local double last_alpha = std::numeric_limits<double>::quiet_NaN(), last_za = 0.0, phi_za = 0.0, small_za = 0.0;
   if (!(alpha == last_alpha)) {
     last_za = PhiInverse(alpha);
+    phi_za = Phi(last_za);
+    small_za = SmallPhi(last_za);
     last_alpha = alpha;
   }
   const double za = last_za;
+  const auto phi = [&](double z) { return z == za ? phi_za : Phi(z); };
+  const auto small_phi = [&](double z) { return z == za ? small_za : SmallPhi(z); };
   const double tail = 1.0 - alpha;
   const double z1 = (1.0 - mean) / sigma;
   const double z0 = std::max(za, (0.0 - mean) / sigma);  // below 0 the clamp gives 0
   double integral = 0.0;
+  double phi_z1 = 0.0;
+  bool have_phi_z1 = false;
   if (z1 > z0) {
     // integral of (mean + sigma z) phi(z) dz over [z0, z1]
-    integral += mean * (Phi(z1) - Phi(z0)) + sigma * (SmallPhi(z0) - SmallPhi(z1));
+    phi_z1 = Phi(z1);
+    have_phi_z1 = true;
+    integral += mean * (phi_z1 - phi(z0)) + sigma * (small_phi(z0) - SmallPhi(z1));
   }
-  integral += 1.0 * (1.0 - Phi(std::max(z1, za)));
+  const double upper = std::max(z1, za);
+  integral += 1.0 * (1.0 - (have_phi_z1 && upper == z1 ? phi_z1 : phi(upper)));
   return std::clamp(integral / tail, 0.0, 1.0);
 }
 
