@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Campaign throughput with 1 and 2 worker threads (docs/PERFORMANCE.md): the same campaign
-# (the same trees) run twice, iterations and simulator steps per second of each, and the ratio.
-#   bench/search_scaling.sh [BIN] [ITERATIONS] [TREE_ITERATIONS] [SCENARIO]
+# (the same trees) run twice, iterations and simulator steps per second of each, and the ratio;
+# with MPI=1 in the environment, also under `mpirun -np 2` (one thread per process), against
+# 2 threads.
+#   [MPI=1] bench/search_scaling.sh [BIN] [ITERATIONS] [TREE_ITERATIONS] [SCENARIO]
 # Defaults: build/app/mldm-ast, 80 iterations in trees of 2 of MLDM on the cave. Run it on a
 # quiet machine (see `uptime`): other work on the cores shows as a lower ratio. The CPU time
 # of each run is printed too: steps per CPU-second do not depend on other work on the machine,
@@ -23,6 +25,14 @@ for threads in 1 2; do
   stat >"$tmp/t$threads.stat1"
   echo "load after $threads thread(s): $(uptime)"
 done
+if [ "${MPI:-0}" = 1 ]; then
+  stat >"$tmp/mpi.stat0"
+  /usr/bin/time -f "%U %S" -o "$tmp/mpi.cpu" mpirun --allow-run-as-root --oversubscribe -np 2 "$bin" search --scenario "$scenario" \
+    --planner mldm --iterations "$iterations" --tree-iterations "$tree" --seed 1 --threads 1 --pictures 0 \
+    --out "$tmp/mpi" --json >"$tmp/mpi.json" 2>/dev/null
+  stat >"$tmp/mpi.stat1"
+  echo "load after mpirun -np 2: $(uptime)"
+fi
 python3 - "$tmp" <<'PY'
 import json, sys
 d = sys.argv[1]
@@ -45,4 +55,10 @@ assert r[1]["clusters"] == r[2]["clusters"], "the clusters differ between 1 and 
 print(f"2 threads / 1 thread: {r[2]['timing']['sim_steps_per_s'] / r[1]['timing']['sim_steps_per_s']:.2f} "
       f"(steps/s), {r[2]['timing']['iterations_per_s'] / r[1]['timing']['iterations_per_s']:.2f} (iterations/s); "
       f"steps per CPU-second {(r[2]['sim_steps'] / cpu[2]) / (r[1]['sim_steps'] / cpu[1]):.2f}; same clusters")
+if os.path.exists(f"{d}/mpi.json"):
+    m = json.loads(open(f"{d}/mpi.json").read().strip().splitlines()[-1])
+    assert m["clusters"] == r[1]["clusters"], "the clusters differ between MPI and threads"
+    print(f"mpirun -np 2: {m['sim_steps']} simulator steps in {m['timing']['session_s']:.1f} s: "
+          f"{m['timing']['sim_steps_per_s']:.0f} steps/s, {m['timing']['sim_steps_per_s'] / r[2]['timing']['sim_steps_per_s']:.2f} "
+          f"of 2 threads; same clusters")
 PY
