@@ -228,7 +228,10 @@ class GaussNewton {
         return lambda >= 1e10;  // no step decreases the cost: a minimum to the damping's resolution
       }
       u = trial;
-      const bool converged = cost - next <= p.ftol_rel * std::fabs(cost);
+      // A small decrease ends the solve only if the step was close to a full Gauss-Newton step:
+      // after rejections the damping shortens the steps, and a short step decreases little far
+      // from the minimum too.
+      const bool converged = cost - next <= p.ftol_rel * std::fabs(cost) && lambda <= 1e-3;
       cost = next;
       lambda = std::max(lambda * 0.2, 1e-9);
       if (converged) return true;
