@@ -38,6 +38,8 @@ RayGrid::RayGrid(std::vector<Segment> segments, std::vector<Circle> circles, Vec
           cells[grid_.Index(x, y)].push_back(i | kCircleBit);
       }
   }
+  edges_.reserve(segments_.size());
+  for (const Segment& e : segments_) edges_.push_back(e.b - e.a);
   cell_start_.resize(grid_.size() + 1, 0);
   for (std::size_t i = 0; i < cells.size(); ++i) cell_start_[i + 1] = cell_start_[i] + static_cast<std::uint32_t>(cells[i].size());
   items_.reserve(cell_start_.back());
@@ -45,10 +47,24 @@ RayGrid::RayGrid(std::vector<Segment> segments, std::vector<Circle> circles, Vec
 }
 
 double RayGrid::HitInCell(std::size_t cell, Vec2 o, Vec2 d, double best) const {
-  for (std::uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
-    const std::uint32_t item = items_[k];
-    const auto t = (item & kCircleBit) ? RayCircle(o, d, circles_[item & ~kCircleBit]) : RaySegment(o, d, segments_[item]);
-    if (t && *t < best) best = *t;
+  const std::uint32_t* const end = items_.data() + cell_start_[cell + 1];
+  for (const std::uint32_t* it = items_.data() + cell_start_[cell]; it != end; ++it) {
+    const std::uint32_t item = *it;
+    if (item & kCircleBit) {
+      const auto t = RayCircle(o, d, circles_[item & ~kCircleBit]);
+      if (t && *t < best) best = *t;
+      continue;
+    }
+    // RaySegment(o, d, segments_[item]), its arithmetic step for step, with the segment's
+    // b - a formed once at construction.
+    const Vec2 e = edges_[item];
+    const double denom = Cross(d, e);
+    if (denom == 0.0) continue;
+    const Vec2 ao = segments_[item].a - o;
+    const double u = Cross(ao, d) / denom;
+    if (u < 0.0 || u > 1.0) continue;
+    const double t = Cross(ao, e) / denom;
+    if (t >= 0.0 && t < best) best = t;
   }
   return best;
 }

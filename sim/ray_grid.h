@@ -32,6 +32,7 @@ class RayGrid {
   std::vector<std::uint32_t> cell_start_;  // CSR offsets, size() + 1
   std::vector<std::uint32_t> items_;       // segment index, or circle index | kCircleBit
   std::vector<Segment> segments_;
+  std::vector<Vec2> edges_;  // each segment's b - a, as RaySegment forms it
   std::vector<Circle> circles_;
 };
 
