@@ -9,17 +9,31 @@ namespace mldm::planner {
 
 namespace {
 
-bool IsFrontierCell(const RobotMap& map, int x, int y, bool map_source) {
-  if (map.State(x, y) != CellState::kFree || (!map_source && !map.Seen(x, y))) return false;
-  const sim::GridSpec& g = map.grid();
-  constexpr int kDx[4] = {1, -1, 0, 0}, kDy[4] = {0, 0, 1, -1};
+// The frontier rule on one cell: free (and, for coverage frontiers, seen), with a 4-neighbour on
+// the map that is unknown (map frontiers) or unseen and not occupied (coverage frontiers).
+// neighbour(k, state, seen) gives neighbour k's state and seen flag, false when off the map.
+template <typename Neighbour>
+bool FrontierRule(CellState state, bool seen, bool map_source, Neighbour&& neighbour) {
+  if (state != CellState::kFree || (!map_source && !seen)) return false;
   for (int k = 0; k < 4; ++k) {
-    const int nx = x + kDx[k], ny = y + kDy[k];
-    if (!g.Contains(nx, ny)) continue;
-    const CellState s = map.State(nx, ny);
-    if (map_source ? s == CellState::kUnknown : (!map.Seen(nx, ny) && s != CellState::kOccupied)) return true;
+    CellState s;
+    bool s_seen;
+    if (!neighbour(k, s, s_seen)) continue;
+    if (map_source ? s == CellState::kUnknown : (!s_seen && s != CellState::kOccupied)) return true;
   }
   return false;
+}
+
+bool IsFrontierCell(const RobotMap& map, int x, int y, bool map_source) {
+  const sim::GridSpec& g = map.grid();
+  constexpr int kDx[4] = {1, -1, 0, 0}, kDy[4] = {0, 0, 1, -1};
+  return FrontierRule(map.State(x, y), map.Seen(x, y), map_source, [&](int k, CellState& s, bool& seen) {
+    const int nx = x + kDx[k], ny = y + kDy[k];
+    if (!g.Contains(nx, ny)) return false;
+    s = map.State(nx, ny);
+    seen = map.Seen(nx, ny);
+    return true;
+  });
 }
 
 // IsFrontierCell for every cell of the rectangle [x0, x1] x [y0, y1] (on the map), into
@@ -40,22 +54,18 @@ void MarkFrontierCells(const RobotMap& map, int x0, int x1, int y0, int y1, bool
     map.SeenRow(rx0, rx1, y, seen.data() + row);
     std::fill_n(inside.data() + row, rx1 - rx0 + 1, 1);
   }
-  const std::ptrdiff_t step[4] = {1, -1, w, -w};
+  const std::ptrdiff_t step[4] = {1, -1, w, -w};  // IsFrontierCell's neighbour order
   for (int y = y0; y <= y1; ++y)
     for (int x = x0; x <= x1; ++x) {
       const std::size_t c = static_cast<std::size_t>(y - y0 + 1) * w + (x - x0 + 1);
-      std::uint8_t mark = 0;
-      if (st[c] == CellState::kFree && (map_source || seen[c]))
-        for (const std::ptrdiff_t d : step) {
-          const std::size_t n = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(c) + d);
-          if (!inside[n]) continue;
-          const CellState s = st[n];
-          if (map_source ? s == CellState::kUnknown : (!seen[n] && s != CellState::kOccupied)) {
-            mark = 1;
-            break;
-          }
-        }
-      out[static_cast<std::size_t>(y - y0) * (x1 - x0 + 1) + (x - x0)] = mark;
+      out[static_cast<std::size_t>(y - y0) * (x1 - x0 + 1) + (x - x0)] =
+          FrontierRule(st[c], seen[c] != 0, map_source, [&](int k, CellState& s, bool& s_seen) {
+            const std::size_t n = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(c) + step[k]);
+            if (!inside[n]) return false;
+            s = st[n];
+            s_seen = seen[n] != 0;
+            return true;
+          });
     }
 }
 

@@ -39,6 +39,9 @@ struct Problem {
   std::vector<double> gx, gy;   // d cost / d position, direct terms
   std::vector<double> cos_phi, sin_phi;  // of each step's mid-point heading, for the gradient
   bool penalize_limits = false;  // lbfgs: the acceleration limits as penalties
+  // Per step k = 1..N of the last rollout: the clearance and its gradient (Gauss-Newton's rows
+  // reuse them rather than interpolate the field again).
+  std::vector<double> clear_c, clear_gx, clear_gy;
 };
 
 // Clearance and its gradient by bilinear interpolation of the cost grid's distance field.
@@ -96,6 +99,9 @@ double Objective(unsigned n, const double* u, double* grad, void* data) {
     if (pb.costs) {
       double cgx, cgy;
       const double c = Clearance(*pb.costs, pb.x[k], pb.y[k], cgx, cgy);
+      pb.clear_c[k] = c;
+      pb.clear_gx[k] = cgx;
+      pb.clear_gy[k] = cgy;
       if (c < p.safe_clearance_m) {
         const double d = p.safe_clearance_m - c;
         cost += p.w_clearance * d * d;
@@ -288,12 +294,15 @@ class GaussNewton {
       ax[static_cast<std::size_t>(i)] = -v[i] * pb_.sin_phi[static_cast<std::size_t>(i)] * dt;
       bx[static_cast<std::size_t>(i)] = v[i] * pb_.cos_phi[static_cast<std::size_t>(i)] * dt;
     }
+    for (int j = 0; j < N_; ++j) {  // the same for every k > j
+      const std::size_t q = static_cast<std::size_t>(j);
+      xv[q] = pb_.cos_phi[q] * dt;
+      yv[q] = pb_.sin_phi[q] * dt;
+    }
     for (int k = 1; k <= N_; ++k) {
       double tail_a = 0.0, tail_b = 0.0;  // sums of A_i, B_i over j < i < k
       for (int j = k - 1; j >= 0; --j) {
         const std::size_t q = static_cast<std::size_t>(j);
-        xv[q] = pb_.cos_phi[q] * dt;
-        yv[q] = pb_.sin_phi[q] * dt;
         xw[q] = dt * (0.5 * ax[q] + tail_a);
         yw[q] = dt * (0.5 * bx[q] + tail_b);
         tail_a += ax[q];
@@ -304,8 +313,8 @@ class GaussNewton {
       AddPositionRow(p.w_track, ex, xv.data(), xw.data(), k);
       AddPositionRow(p.w_track, ey, yv.data(), yw.data(), k);
       if (pb_.costs) {
-        double cgx, cgy;
-        const double c = Clearance(*pb_.costs, pb_.x[static_cast<std::size_t>(k)], pb_.y[static_cast<std::size_t>(k)], cgx, cgy);
+        const std::size_t at = static_cast<std::size_t>(k);
+        const double c = pb_.clear_c[at], cgx = pb_.clear_gx[at], cgy = pb_.clear_gy[at];  // the rollout's, at u
         if (c < p.safe_clearance_m) {
           // Residual safe - c, its row -(cgx d x_k + cgy d y_k).
           for (int j = 0; j < k; ++j) {
@@ -393,7 +402,8 @@ Problem MakeProblem(const KinoParams& p, const sim::RobotParams& robot, const si
                     const std::vector<sim::Vec2>& path, const CostGrid* costs) {
   const int N = p.steps;
   Problem pb{&p, &robot, start, v0, w0, {}, costs, 0, std::vector<double>(N + 1), std::vector<double>(N + 1),
-             std::vector<double>(N + 1), {}, {}, {}, {}, p.algorithm == "lbfgs" || p.algorithm == "gauss_newton"};
+             std::vector<double>(N + 1), {}, {}, {}, {}, p.algorithm == "lbfgs" || p.algorithm == "gauss_newton",
+             std::vector<double>(N + 1), std::vector<double>(N + 1), std::vector<double>(N + 1)};
   pb.ref.resize(N + 1);
   // The reference moves along x_A* from the path's start (the robot), its speed ramping from the
   // current speed to the reference speed at the acceleration limit: a straight path is then

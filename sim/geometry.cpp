@@ -54,19 +54,7 @@ double PolygonArea(const std::vector<Vec2>& poly) {
   return 0.5 * a;
 }
 
-std::optional<double> RaySegment(Vec2 o, Vec2 d, const Segment& s) {
-  const Vec2 e = s.b - s.a;
-  const double denom = Cross(d, e);
-  if (denom == 0.0) return std::nullopt;  // parallel: a grazing ray sees no wall
-  const Vec2 ao = s.a - o;
-  // The position along the segment first: most segments a ray is tested against pass beside it,
-  // and the second division is then not needed (the same quotients, so the same answer).
-  const double u = Cross(ao, d) / denom;
-  if (u < 0.0 || u > 1.0) return std::nullopt;
-  const double t = Cross(ao, e) / denom;
-  if (t < 0.0) return std::nullopt;
-  return t;
-}
+std::optional<double> RaySegment(Vec2 o, Vec2 d, const Segment& s) { return RayEdge(o, d, s.a, s.b - s.a); }
 
 std::optional<double> RayCircle(Vec2 o, Vec2 d, const Circle& c) {
   const Vec2 m = o - c.center;

@@ -55,16 +55,9 @@ double RayGrid::HitInCell(std::size_t cell, Vec2 o, Vec2 d, double best) const {
       if (t && *t < best) best = *t;
       continue;
     }
-    // RaySegment(o, d, segments_[item]), its arithmetic step for step, with the segment's
-    // b - a formed once at construction.
-    const Vec2 e = edges_[item];
-    const double denom = Cross(d, e);
-    if (denom == 0.0) continue;
-    const Vec2 ao = segments_[item].a - o;
-    const double u = Cross(ao, d) / denom;
-    if (u < 0.0 || u > 1.0) continue;
-    const double t = Cross(ao, e) / denom;
-    if (t >= 0.0 && t < best) best = t;
+    // RaySegment(o, d, segments_[item]), with the segment's b - a formed once at construction.
+    const auto t = RayEdge(o, d, segments_[item].a, edges_[item]);
+    if (t && *t < best) best = *t;
   }
   return best;
 }
