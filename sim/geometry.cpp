@@ -54,7 +54,11 @@ double PolygonArea(const std::vector<Vec2>& poly) {
   return 0.5 * a;
 }
 
-std::optional<double> RaySegment(Vec2 o, Vec2 d, const Segment& s) { return RayEdge(o, d, s.a, s.b - s.a); }
+std::optional<double> RaySegment(Vec2 o, Vec2 d, const Segment& s) {
+  const double t = RayEdgeDistance(o, d, s.a, s.b - s.a);
+  if (!(t < std::numeric_limits<double>::infinity())) return std::nullopt;
+  return t;
+}
 
 std::optional<double> RayCircle(Vec2 o, Vec2 d, const Circle& c) {
   const Vec2 m = o - c.center;

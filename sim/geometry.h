@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <variant>
 #include <vector>
@@ -73,19 +74,19 @@ struct Segment {
 };
 
 // Ray parameter t >= 0 of the first hit of o + t d (|d| = 1) with the primitive, if any.
-// The distance along unit direction d from o to segment a..a + e, if the ray meets it (inline:
-// the LiDAR's cell loop calls it with each segment's e formed once).
-inline std::optional<double> RayEdge(Vec2 o, Vec2 d, Vec2 a, Vec2 e) {
+// The distance along unit direction d from o to segment a..a + e, +infinity when the ray
+// misses it (inline: the LiDAR's cell loop calls it with each segment's e formed once).
+inline double RayEdgeDistance(Vec2 o, Vec2 d, Vec2 a, Vec2 e) {
+  constexpr double kMiss = std::numeric_limits<double>::infinity();
   const double denom = Cross(d, e);
-  if (denom == 0.0) return std::nullopt;  // parallel: a grazing ray sees no wall
+  if (denom == 0.0) return kMiss;  // parallel: a grazing ray sees no wall
   const Vec2 ao = a - o;
   // The position along the segment first: most segments a ray is tested against pass beside it,
-  // and the second division is then not needed (the same quotients, so the same answer).
+  // and the second division is then not needed.
   const double u = Cross(ao, d) / denom;
-  if (u < 0.0 || u > 1.0) return std::nullopt;
+  if (u < 0.0 || u > 1.0) return kMiss;
   const double t = Cross(ao, e) / denom;
-  if (t < 0.0) return std::nullopt;
-  return t;
+  return t >= 0.0 ? t : kMiss;
 }
 std::optional<double> RaySegment(Vec2 o, Vec2 d, const Segment& s);
 std::optional<double> RayCircle(Vec2 o, Vec2 d, const Circle& c);

@@ -55,9 +55,10 @@ double RayGrid::HitInCell(std::size_t cell, Vec2 o, Vec2 d, double best) const {
       if (t && *t < best) best = *t;
       continue;
     }
-    // RaySegment(o, d, segments_[item]), with the segment's b - a formed once at construction.
-    const auto t = RayEdge(o, d, segments_[item].a, edges_[item]);
-    if (t && *t < best) best = *t;
+    // RaySegment(o, d, segments_[item]), with the segment's b - a formed once at construction
+    // (a miss is +infinity, never below best).
+    const double t = RayEdgeDistance(o, d, segments_[item].a, edges_[item]);
+    if (t < best) best = t;
   }
   return best;
 }
