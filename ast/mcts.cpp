@@ -52,7 +52,7 @@ std::size_t Mcts::Expand(std::size_t parent) {
   child.step = progress_.Step(sim_, child.action);
   child.terminal = progress_.EndsEpisode(child.step, static_cast<std::size_t>(child.depth));
   // A terminal node is never stepped from, so its state is never needed.
-  if (!child.terminal && MayStore()) {
+  if (!child.terminal && child.depth % config_.mcts.snapshot_every == 0 && MayStore()) {
     child.snapshot = sim_.Save();
     ++stored_snapshots_;
     stored_bytes_ += static_cast<std::int64_t>(child.snapshot->Bytes());

@@ -26,6 +26,8 @@ void RegisterSolverConfig(sim::ConfigRegistry& r, SolverConfig& c, const std::st
   r.Add(k + "mcts.max_snapshots", &c.mcts.max_snapshots, 0, 1000000000, "memory cap: nodes that store a snapshot (beyond: replay)");
   r.Add(k + "mcts.max_snapshot_mb", &c.mcts.max_snapshot_mb, 0.0, 1e7,
         "memory cap: megabytes of snapshots, for all of a process's trees together (beyond: replay; 0: no byte cap)");
+  r.Add(k + "mcts.snapshot_every", &c.mcts.snapshot_every, 1, 1000000,
+        "sparse snapshots: only nodes at depths that are multiples of this keep one (the others: replay)");
   r.Add(k + "cem.population", &c.cem.population, 2, 10000000, "episodes per generation");
   r.Add(k + "cem.elite_fraction", &c.cem.elite_fraction, 1e-6, 1, "share of a generation the proposal is fitted to");
   r.Add(k + "cem.smoothing", &c.cem.smoothing, 0.01, 1, "weight of the new fit against the old proposal");

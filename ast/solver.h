@@ -47,6 +47,11 @@ struct MctsParams {
   // results never depend on it: a node without a snapshot is replayed exactly.
   double max_snapshot_mb = 4096.0;
   double snapshot_share = 1.0;  // of max_snapshot_mb this tree may use (set by the caller, not a parameter)
+  // Sparse snapshots: only nodes whose depth is a multiple of this keep one; loading any other
+  // node restores its nearest stored ancestor (at most snapshot_every - 1 levels up) and replays
+  // the actions from there. The results never depend on it; memory falls by about this factor
+  // and the replayed steps grow by at most snapshot_every - 1 an expansion (docs/AST.md).
+  int snapshot_every = 16;
 };
 
 // The cross-entropy method over Gaussian proposals (docs/AST.md).

@@ -2,6 +2,7 @@
 // commands): MCTS iterations, the cost of expanding a node as the tree gets deeper, MCTS
 // iterations at a given tree depth, and peak memory.
 #include <benchmark/benchmark.h>
+#include <algorithm>
 
 #include <cmath>
 #include <fstream>
@@ -45,8 +46,8 @@ ast::Walk1d NoFailureWalk(int horizon) {
 
 // A whole MCTS search of 2000 iterations (default parameters) on walk1d with episodes of
 // range(0) steps and a threshold at two standard deviations of the final position, so that
-// about one episode in ten fails at every depth, as in the classic walk. Items are MCTS
-// iterations.
+// about one episode in ten fails at every depth, as in the classic walk. range(1):
+// ast.mcts.snapshot_every (the default is 16). Items are MCTS iterations.
 void BM_MctsSearch(benchmark::State& state) {
   const int depth = static_cast<int>(state.range(0));
   ast::Walk1dParams p;
@@ -55,25 +56,30 @@ void BM_MctsSearch(benchmark::State& state) {
   ast::SolverConfig config;
   config.budget.iterations = 2000;
   config.mcts.max_depth = depth;
-  double sim_steps = 0.0;
+  config.mcts.snapshot_every = static_cast<int>(state.range(1));
+  double sim_steps = 0.0, replay_steps = 0.0;
   for (auto _ : state) {
     ast::Walk1d walk(p);
-    sim_steps = static_cast<double>(ast::Mcts(walk, config).Run().stats.sim_steps);
+    const ast::SolverResult r = ast::Mcts(walk, config).Run();
+    sim_steps = static_cast<double>(r.stats.sim_steps);
+    replay_steps = static_cast<double>(r.stats.replay_steps);
   }
   state.SetItemsProcessed(state.iterations() * config.budget.iterations);
   state.counters["steps_per_iteration"] = sim_steps / config.budget.iterations;
+  state.counters["replay_steps_per_iteration"] = replay_steps / config.budget.iterations;
 }
-BENCHMARK(BM_MctsSearch)->Arg(10)->Arg(50)->Arg(100)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MctsSearch)->ArgsProduct({{10, 50, 100}, {1, 16}})->Unit(benchmark::kMillisecond);
 
-// k = 1, alpha = 0: one child a node, so that `n` iterations grow a chain n nodes deep; with
-// `snapshots` every node keeps its state, without (the memory cap at 0) a state is replayed from
-// the root.
-ast::SolverConfig ChainConfig(int max_depth, bool snapshots) {
+// k = 1, alpha = 0: one child a node, so that `n` iterations grow a chain n nodes deep. With
+// `snapshot_every` = e > 0 the nodes at depths that are multiples of e keep their state (1:
+// every node); with 0 (the memory cap at 0) a state is replayed from the root.
+ast::SolverConfig ChainConfig(int max_depth, std::int64_t snapshot_every) {
   ast::SolverConfig config;
   config.mcts.k = 1.0;
   config.mcts.alpha = 0.0;
   config.mcts.max_depth = max_depth;
-  config.mcts.max_snapshots = snapshots ? 1000000 : 0;
+  config.mcts.max_snapshots = snapshot_every > 0 ? 1000000 : 0;
+  config.mcts.snapshot_every = static_cast<int>(std::max<std::int64_t>(1, snapshot_every));
   return config;
 }
 
@@ -83,7 +89,7 @@ ast::SolverConfig ChainConfig(int max_depth, bool snapshots) {
 void BM_MctsExpandAtDepth(benchmark::State& state) {
   const int depth = static_cast<int>(state.range(0));
   ast::Walk1d walk = NoFailureWalk(depth + 1);
-  ast::Mcts mcts(walk, ChainConfig(depth + 1, state.range(1) != 0));
+  ast::Mcts mcts(walk, ChainConfig(depth + 1, state.range(1)));
   for (int i = 0; i < depth; ++i) mcts.Iterate();
   std::size_t node = 0;
   while (mcts.nodes()[node].depth < depth) node = mcts.nodes()[node].children.front();
@@ -104,7 +110,7 @@ BENCHMARK(BM_MctsExpandAtDepth)->ArgsProduct({{10, 50, 100}, {1, 0}})->Unit(benc
 void BM_MctsIterationAtDepth(benchmark::State& state) {
   const int depth = static_cast<int>(state.range(0));
   ast::Walk1d walk = NoFailureWalk(depth + 10);
-  ast::Mcts mcts(walk, ChainConfig(depth, state.range(1) != 0));
+  ast::Mcts mcts(walk, ChainConfig(depth, state.range(1)));
   for (int i = 0; i < depth; ++i) mcts.Iterate();  // the chain
   for (auto _ : state) mcts.Iterate();
   state.SetItemsProcessed(state.iterations());
@@ -143,14 +149,15 @@ BENCHMARK(BM_MctsSearchMemory)->Args({100000, 0})->Args({10000, 1})->Args({50000
 // nominal disturbance model, episodes of depth + 5 steps, so that every timed iteration
 // descends a chain of range(0) nodes, loads the deepest one's state (restoring its snapshot, or
 // with the cap at 0 replaying the chain from the root), rolls out 5 steps and backs up. Building
-// the chain takes about depth^2 / 2 steps, so these run a fixed number of iterations. Also
-// reported: the growth of the resident set while the chain was built, per stored snapshot.
+// the chain takes about depth^2 / 2 steps, so these run a fixed number of iterations. range(1):
+// ast.mcts.snapshot_every (0: no snapshots). Also reported: the growth of the resident set while
+// the chain was built, per stored snapshot and per tree node.
 void BM_RobotMctsIterationAtDepth(benchmark::State& state) {
   const int depth = static_cast<int>(state.range(0));
   search::RobotSystemConfig rc;
   rc.stress.horizon_s = depth + 5.0;
   search::RobotSystem robot(sim::LoadScenario("cave"), rc);
-  ast::Mcts mcts(robot, ChainConfig(depth, state.range(1) != 0));
+  ast::Mcts mcts(robot, ChainConfig(depth, state.range(1)));
   const double before = RssMb();
   for (int i = 0; i < depth; ++i) mcts.Iterate();  // the chain
   const double growth = RssMb() - before;
@@ -163,10 +170,12 @@ void BM_RobotMctsIterationAtDepth(benchmark::State& state) {
   for (std::size_t i = 1; i < mcts.nodes().size(); ++i)
     if (mcts.nodes()[i].snapshot) accounted += static_cast<double>(mcts.nodes()[i].snapshot->Bytes());
   if (state.range(1) && snapshots > 1) state.counters["accounted_kb_per_snapshot"] = accounted / 1024.0 / static_cast<double>(snapshots - 1);
+  state.counters["kb_per_node"] = growth * 1024.0 / static_cast<double>(mcts.nodes().size() - 1);
   state.counters["chain_depth"] = mcts.nodes().back().depth;
-  state.SetLabel(state.range(1) ? "snapshots" : "replay from the root");
+  state.SetLabel(state.range(1) == 1 ? "snapshots" : state.range(1) ? "sparse snapshots" : "replay from the root");
 }
 BENCHMARK(BM_RobotMctsIterationAtDepth)->Args({10, 1})->Args({50, 1})->Args({100, 1})->Iterations(30)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RobotMctsIterationAtDepth)->Args({50, 16})->Args({100, 16})->Iterations(30)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RobotMctsIterationAtDepth)->Args({10, 0})->Args({50, 0})->Args({100, 0})->Iterations(5)->Unit(benchmark::kMillisecond);
 
 // Save and Restore of the robot's state: MLDM on the cave (seed 1) after range(0) nominal AST

@@ -81,6 +81,7 @@ TEST(Mcts, UcbConcentratesOnTheBestFirstSeedOfATwoStepProblem) {
 TEST(Mcts, AMemoryCapReplaysFromTheNearestSnapshotWithTheSameResult) {
   SolverConfig c = Iterations(3000);
   c.mcts.max_depth = 20;
+  c.mcts.snapshot_every = 1;  // every node may keep one, up to the caps
   Walk1d free_sim, capped_sim, none_sim;
   Mcts free(free_sim, c);
   const SolverResult uncapped = free.Run();
@@ -131,10 +132,44 @@ TEST(Mcts, AMemoryCapReplaysFromTheNearestSnapshotWithTheSameResult) {
   EXPECT_EQ(none_sim.t(), free.nodes()[deepest].depth);
 }
 
+TEST(Mcts, SparseSnapshotsKeepOnlyEveryKthDepthAndReplayTheRestWithTheSameResult) {
+  SolverConfig c = Iterations(3000);
+  c.mcts.max_depth = 20;
+  c.mcts.snapshot_every = 1;
+  Walk1d dense_sim, sparse_sim;
+  Mcts dense(dense_sim, c);
+  const SolverResult every = dense.Run();
+  c.mcts.snapshot_every = 4;
+  Mcts sparse(sparse_sim, c);
+  const SolverResult fourth = sparse.Run();
+  ASSERT_FALSE(every.failures.empty());
+  testing::ExpectSameSearch(every, fourth, false);
+  std::int64_t dense_stored = 0, sparse_stored = 0;
+  for (std::size_t i = 0; i < sparse.nodes().size(); ++i) {
+    const auto& n = sparse.nodes()[i];
+    dense_stored += dense.nodes()[i].snapshot ? 1 : 0;
+    sparse_stored += n.snapshot ? 1 : 0;
+    // Exactly the non-terminal nodes at depths 0, 4, 8, ... keep one.
+    EXPECT_EQ(static_cast<bool>(n.snapshot), !n.terminal && n.depth % 4 == 0) << "node " << i << " depth " << n.depth;
+  }
+  EXPECT_EQ(sparse_stored, fourth.stats.stored_snapshots);
+  EXPECT_LT(4 * sparse_stored, 2 * dense_stored);  // far fewer than half
+  EXPECT_GT(fourth.stats.replay_steps, 0);
+  // Each node's state, loaded by replay from its nearest stored ancestor, is the dense tree's.
+  for (std::size_t i = 0; i < sparse.nodes().size(); ++i) {
+    if (sparse.nodes()[i].terminal) continue;
+    dense.LoadState(i);
+    sparse.LoadState(i);
+    ASSERT_EQ(dense_sim.x(), sparse_sim.x()) << "node " << i;
+    ASSERT_EQ(dense_sim.t(), sparse_sim.t()) << "node " << i;
+  }
+}
+
 TEST(Mcts, TerminalNodesKeepNoSnapshotAndTheTreeStaysWithinMaxDepth) {
   Walk1d w;
   SolverConfig c = Iterations(2000);
   c.mcts.max_depth = 4;
+  c.mcts.snapshot_every = 1;  // otherwise only some of the non-terminal nodes keep one
   Mcts mcts(w, c);
   mcts.Run();
   for (const auto& n : mcts.nodes()) {
