@@ -16,6 +16,10 @@ endif()
 option(MLDM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MLDM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MLDM_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+# libFuzzer targets of every reader (test/fuzz, docs/RELIABILITY.md): clang only. Every library is
+# then built with coverage instrumentation, AddressSanitizer and UBSan, so use a build of its own
+# (`make fuzz` does: build-fuzz).
+option(MLDM_FUZZ "Build the libFuzzer targets (clang)" OFF)
 
 # Link-time optimization in optimized builds when the toolchain has it: about 10% off a
 # planner episode (docs/PERFORMANCE.md), and the results are bit for bit the same.
@@ -30,6 +34,14 @@ endif()
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -ffp-contract=off)
 if(MLDM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(MLDM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MLDM_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -86,4 +98,7 @@ endif()
 if(MLDM_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(MLDM_FUZZ)
+  add_subdirectory(test/fuzz)
 endif()

@@ -4,11 +4,11 @@ JOBS  ?= $(shell nproc)
 CMAKE_FLAGS ?=
 PACKAGES := cmake make g++ pkg-config libeigen3-dev libnlopt-cxx-dev libbox2d-dev libtbb-dev \
             nlohmann-json3-dev libgtest-dev libgmock-dev libcli11-dev libcairo2-dev libbenchmark-dev \
-            openmpi-bin libopenmpi-dev libyaml-cpp-dev libpng-dev chromium
+            openmpi-bin libopenmpi-dev libyaml-cpp-dev libpng-dev chromium clang libclang-rt-dev
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 RUN_OUT ?= results/run
 
-.PHONY: all deps configure build run test bench clean
+.PHONY: all deps configure build run test sanitize fuzz bench clean
 
 all: build
 
@@ -48,6 +48,24 @@ run: build
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# The whole test suite again under AddressSanitizer and UBSan (docs/RELIABILITY.md), in a build
+# of its own; `.ci/run` runs it after `make test`.
+ASAN_BUILD ?= build-asan
+sanitize: deps
+	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMLDM_SANITIZE=ON -DMLDM_BUILD_BENCH=OFF $(CMAKE_FLAGS)
+	cmake --build $(ASAN_BUILD) -j $(JOBS)
+	cd $(ASAN_BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# The libFuzzer targets of every reader, built with clang in a build of their own, each run for
+# FUZZ_SECONDS on a copy of its seed corpus (test/fuzz/run.sh; docs/RELIABILITY.md).
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 30
+fuzz: deps
+	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMLDM_FUZZ=ON \
+	  -DMLDM_BUILD_TESTS=OFF -DMLDM_BUILD_BENCH=OFF -DMLDM_MPI=OFF
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzzers
+	test/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
 
 bench: build
 	$(BUILD)/bench/mldm-bench --benchmark_min_time=0.5

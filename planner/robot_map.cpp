@@ -7,12 +7,21 @@
 #include <numbers>
 
 #include "sim/fast_math.h"
+#include "sim/input.h"
 #include "sim/world.h"
 
 namespace mldm::planner {
 
+namespace {
+// The grid, once its size is known to be within the limit of grid cells (sim/input.h).
+sim::GridSpec CheckedGrid(sim::Vec2 lo, sim::Vec2 hi, double resolution_m) {
+  sim::RequireGridCells(hi.x - lo.x, hi.y - lo.y, resolution_m, "configuration", "planner.map.resolution_m", "robot map");
+  return sim::GridSpec::Covering(lo, hi, resolution_m);
+}
+}  // namespace
+
 RobotMap::RobotMap(sim::Vec2 lo, sim::Vec2 hi, const MapParams& params)
-    : grid_(sim::GridSpec::Covering(lo, hi, params.resolution_m)),
+    : grid_(CheckedGrid(lo, hi, params.resolution_m)),
       params_(params),
       logodds_(grid_.nx, grid_.ny, 0),
       seen_(grid_.nx, grid_.ny, 0),

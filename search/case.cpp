@@ -101,6 +101,9 @@ Case ParseCase(const nlohmann::json& doc, const std::string& file) {
   }
 
   c.trace.reset_seed = ParseSeedText(root.At("reset_seed").String(), file, "reset_seed");
+  if (root.At("actions").Size() > kMaxCaseActions)
+    root.At("actions").Fail(std::to_string(root.At("actions").Size()) + " actions, more than the limit of " +
+                            std::to_string(kMaxCaseActions));
   c.trace.actions = ast::SeedsFromJson(root.At("actions"));
   const std::size_t steps = c.trace.actions.size();
   if (root.Has("proposals")) c.trace.proposals = ast::ProposalsFromJson(root.At("proposals"), steps);

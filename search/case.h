@@ -20,6 +20,9 @@
 namespace mldm::search {
 
 inline constexpr const char* kCaseFormat = "mldm-ast/case@1";
+// The most actions a case may hold (docs/RELIABILITY.md, "Limits"): a replay steps once per
+// action, and a million robot steps take about half an hour.
+inline constexpr std::size_t kMaxCaseActions = 1'000'000;
 
 struct Case {
   SystemSpec system;

@@ -97,11 +97,12 @@ void ConfigRegistry::Set(const std::string& assignment) {
   if (!e) throw InputError("--set", key, text, "unknown parameter (see docs/CONFIG.md)");
   nlohmann::json value;
   if (std::holds_alternative<std::string*>(e->field)) {
+    RequireUtf8(text, "--set", key);
     value = text;
   } else {
     try {
-      value = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error&) {
+      value = ParseJsonText(text, "--set");
+    } catch (const InputError&) {
       throw InputError("--set", key, text, "not a number or boolean");
     }
   }

@@ -112,6 +112,7 @@ void WriteEpisodeLog(const std::string& path, const EpisodeLog& log) {
 }
 
 EpisodeLog ReadEpisodeLog(const std::string& path) {
+  RequireFileAtMost(path, kMaxLogFileBytes);
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "", "no such file");
   EpisodeLog log;

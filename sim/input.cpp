@@ -26,9 +26,42 @@ InputError::InputError(const std::string& file, const std::string& field, const 
     : std::runtime_error(Format(file, field, value, problem)) {}
 
 std::string JsonNode::ValueText() const {
-  std::string s = j_->dump();
+  std::string s = j_->dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   if (s.size() > 48) s = s.substr(0, 45) + "...";
   return s;
+}
+
+bool IsUtf8(std::string_view text) {
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    // The length of the sequence, and the range of its second byte (which rules out overlong
+    // forms, surrogates and code points past U+10FFFF).
+    std::size_t n = 0;
+    unsigned char lo = 0x80, hi = 0xBF;
+    if (c < 0x80) n = 1;
+    else if (c >= 0xC2 && c <= 0xDF) n = 2;
+    else if (c == 0xE0) n = 3, lo = 0xA0;
+    else if (c >= 0xE1 && c <= 0xEC) n = 3;
+    else if (c == 0xED) n = 3, hi = 0x9F;
+    else if (c >= 0xEE && c <= 0xEF) n = 3;
+    else if (c == 0xF0) n = 4, lo = 0x90;
+    else if (c >= 0xF1 && c <= 0xF3) n = 4;
+    else if (c == 0xF4) n = 4, hi = 0x8F;
+    else return false;
+    if (i + n > text.size()) return false;
+    for (std::size_t k = 1; k < n; ++k) {
+      const auto b = static_cast<unsigned char>(text[i + k]);
+      if (b < (k == 1 ? lo : 0x80) || b > (k == 1 ? hi : 0xBF)) return false;
+    }
+    i += n;
+  }
+  return true;
+}
+
+void RequireUtf8(const std::string& text, const std::string& file, const std::string& field) {
+  if (!IsUtf8(text)) throw InputError(file, field, nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace),
+                                      "not valid UTF-8 text");
 }
 
 std::string FileSafe(std::string text) {
@@ -132,19 +165,56 @@ bool JsonNode::Bool() const {
 }
 
 nlohmann::json ParseJsonText(const std::string& text, const std::string& origin) {
+  if (static_cast<std::int64_t>(text.size()) > kMaxJsonFileBytes)
+    throw InputError(origin, "", std::to_string(text.size()) + " bytes",
+                     "larger than the limit of " + std::to_string(kMaxJsonFileBytes) + " bytes");
+  // The depth is checked as the parser goes, before it recurses any deeper.
+  const nlohmann::json::parser_callback_t depth_limit = [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+    if (depth > kMaxJsonDepth)
+      throw InputError(origin, "", "", "nested deeper than the limit of " + std::to_string(kMaxJsonDepth) + " levels");
+    return true;
+  };
   try {
-    return nlohmann::json::parse(text);
+    return nlohmann::json::parse(text, depth_limit);
   } catch (const nlohmann::json::parse_error& e) {
     std::string what = e.what();
     // nlohmann's message: "[json.exception.parse_error.101] parse error at line 1, column 2: ..."
     const auto pos = what.find("parse error");
     throw InputError(origin, "", "", "malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
+  } catch (const nlohmann::json::exception& e) {
+    // The parser's other complaints, such as a number too large for a double
+    // ("[json.exception.out_of_range.406] number overflow parsing '4e400'").
+    std::string what = e.what();
+    const auto end = what.find("] ");
+    throw InputError(origin, "", "", "malformed JSON: " + (end == std::string::npos ? what : what.substr(end + 2)));
+  }
+}
+
+void RequireFileAtMost(const std::string& path, std::int64_t max_bytes) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "", "no such file");
+  const auto bytes = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(path, "", "", "cannot read its size: " + ec.message());
+  if (static_cast<std::int64_t>(bytes) > max_bytes)
+    throw InputError(path, "", std::to_string(bytes) + " bytes",
+                     "larger than the limit of " + std::to_string(max_bytes) + " bytes");
+}
+
+void RequireGridCells(double width_m, double height_m, double resolution_m, const std::string& file,
+                      const std::string& field, const std::string& what) {
+  const double cells = std::ceil(width_m / resolution_m) * std::ceil(height_m / resolution_m);
+  if (!(cells <= kMaxGridCells)) {
+    char text[200];
+    std::snprintf(text, sizeof text, "a %.0f x %.0f m world needs %.3g %s cells at this resolution, more than the limit of %.0f",
+                  width_m, height_m, cells, what.c_str(), kMaxGridCells);
+    char value[32];
+    std::snprintf(value, sizeof value, "%g", resolution_m);
+    throw InputError(file, field, value, text);
   }
 }
 
 nlohmann::json ReadJsonFile(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "", "no such file");
+  RequireFileAtMost(path, kMaxJsonFileBytes);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "", "cannot open the file");
   std::ostringstream ss;

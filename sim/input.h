@@ -65,13 +65,39 @@ class JsonNode {
   std::string path_;
 };
 
+// Whether `text` is well-formed UTF-8. Every string a reader keeps ends up in a JSON document
+// (a case, a log, a report), and JSON holds UTF-8 only.
+bool IsUtf8(std::string_view text);
+// An InputError naming `file`, `field` and the text unless it is well-formed UTF-8.
+void RequireUtf8(const std::string& text, const std::string& file, const std::string& field);
+
 // `text` with every character but letters, digits, '-' and '_' replaced by '_': a name that
 // is safe in a file name on every system (case files, campaign clusters).
 std::string FileSafe(std::string text);
 
-// Parses the file at `path` as JSON; a missing file or a syntax error is an InputError.
+// The limits every JSON reader shares (docs/RELIABILITY.md, "Limits"): a document of at most
+// kMaxJsonFileBytes (its parsed form takes several times that in memory), and values nested at
+// most kMaxJsonDepth deep (a deeper document would exhaust the parser's stack). Past either: an
+// InputError naming the file. An episode log (JSON Lines) may be kMaxLogFileBytes in all, each
+// line a document within these limits.
+inline constexpr std::int64_t kMaxJsonFileBytes = 64LL << 20;  // 64 MiB
+inline constexpr std::int64_t kMaxLogFileBytes = 1LL << 30;    // 1 GiB
+inline constexpr int kMaxJsonDepth = 128;
+
+// Parses the file at `path` as JSON; a missing file, a file over the size limit or a syntax
+// error is an InputError.
 nlohmann::json ReadJsonFile(const std::string& path);
 nlohmann::json ParseJsonText(const std::string& text, const std::string& origin);
+// An InputError unless the regular file at `path` exists and holds at most `max_bytes`.
+void RequireFileAtMost(const std::string& path, std::int64_t max_bytes);
+
+// The most cells a grid over the world may have (the coverage grid, the terrain field and its
+// belief, the robot map): 25 million, 5000 x 5000, as for occupancy maps (sim/occupancy.h).
+inline constexpr double kMaxGridCells = 25e6;
+// An InputError naming `file`, `field` and `resolution_m` unless a grid of that resolution over
+// a world of `width_m` x `height_m` has at most kMaxGridCells cells; `what` names the grid.
+void RequireGridCells(double width_m, double height_m, double resolution_m, const std::string& file,
+                      const std::string& field, const std::string& what);
 
 // Writes through a temporary file in the same directory and renames it into place, so a
 // crash or an error never leaves half a file. `write` fills the stream.

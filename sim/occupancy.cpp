@@ -247,6 +247,7 @@ MapMeta ParseMapYaml(const std::string& text, const std::string& yaml_path) {
   const YAML::Node image = doc["image"];
   if (!image.IsScalar() || image.Scalar().empty()) throw InputError(yaml_path, "image", YamlScalarText(image), "expected a file name");
   meta.image = image.Scalar();
+  RequireUtf8(meta.image, yaml_path, "image");
   const std::filesystem::path image_path(meta.image);
   meta.image_path = image_path.is_absolute() ? meta.image : (std::filesystem::path(yaml_path).parent_path() / image_path).string();
   meta.resolution_m = YamlNumber(doc["resolution"], yaml_path, "resolution");

@@ -16,6 +16,12 @@ namespace {
 
 constexpr double kMaxExtent_m = 5000.0;
 
+std::size_t ShapeVertexCount(const Shape& s) {
+  if (const auto* p = std::get_if<Polygon>(&s)) return p->points.size();
+  if (const auto* c = std::get_if<Chain>(&s)) return c->points.size();
+  return 1;  // a circle
+}
+
 Vec2 ReadPoint(const JsonNode& n) {
   if (n.Size() != 2) n.Fail("expected a point [x, y]");
   const Vec2 p{n.Index(0).Number(), n.Index(1).Number()};
@@ -393,6 +399,19 @@ ScenarioSpec ParseScenario(const nlohmann::json& json_doc, const std::string& fi
   }
   const Vec2 size = spec.bounds_max - spec.bounds_min;
   if (size.x > kMaxExtent_m || size.y > kMaxExtent_m) (doc.Has("bounds") ? doc.At("bounds") : doc).Fail("world larger than 5 km");
+  RequireGridCells(size.x, size.y, spec.terrain_resolution_m, file, "terrain.resolution_m", "terrain");
+  // Geometry: a bounded number of shapes and vertices (each is a Box2D fixture and ray-cast edge).
+  std::size_t shapes = spec.terrain.size(), vertices = 0;
+  for (const auto* list : {&spec.walls, &spec.obstacles, &spec.fences}) {
+    shapes += list->size();
+    for (const Shape& s : *list) vertices += ShapeVertexCount(s);
+  }
+  for (const TerrainRegion& r : spec.terrain) vertices += ShapeVertexCount(r.shape);
+  if (shapes > kMaxScenarioShapes)
+    throw InputError(file, "walls", std::to_string(shapes) + " shapes", "more than the limit of " + std::to_string(kMaxScenarioShapes));
+  if (vertices > kMaxScenarioVertices)
+    throw InputError(file, "walls", std::to_string(vertices) + " vertices",
+                     "more than the limit of " + std::to_string(kMaxScenarioVertices));
   spec.source = std::move(source);
   return spec;
 }
@@ -426,6 +445,7 @@ ScenarioSpec ScenarioFromSource(const nlohmann::json& source, const std::string&
 }
 
 ScenarioSpec LoadScenario(const std::string& name_or_path) {
+  RequireUtf8(name_or_path, "--scenario", "");
   std::string family = name_or_path;
   std::string seed_text;
   if (const auto colon = name_or_path.find(':'); colon != std::string::npos) {

@@ -72,6 +72,11 @@ struct ScenarioSpec {
   nlohmann::json source;
 };
 
+// The limits of a scenario (docs/RELIABILITY.md, "Limits"), besides its 5 km extent and the
+// grid cells of its terrain (sim/input.h): walls, obstacles, fences and terrain regions together.
+inline constexpr std::size_t kMaxScenarioShapes = 100'000;
+inline constexpr std::size_t kMaxScenarioVertices = 1'000'000;
+
 // Parses and validates a scenario document. `file` names the origin in error messages; relative
 // map paths (occupancy, terrain masks) are taken from `base_dir` (the current directory when
 // empty). The spec's source names every map by its absolute path and fingerprint, so that a case

@@ -57,6 +57,10 @@ std::vector<Vec2> BoundsLoop(const ScenarioSpec& s) {
 
 World::World(ScenarioSpec scenario, SimParams params) : scenario_(std::move(scenario)), params_(params) {
   params_.Validate();
+  const Vec2 size = scenario_.bounds_max - scenario_.bounds_min;
+  const std::string name = scenario_.name.empty() ? "scenario" : "scenario " + scenario_.name;
+  RequireGridCells(size.x, size.y, scenario_.terrain_resolution_m, name, "terrain.resolution_m", "terrain");
+  RequireGridCells(size.x, size.y, params_.coverage.resolution_m, name, "sim.coverage.resolution_m", "coverage");
   terrain_ = TerrainField(scenario_);
   coverage_grid_ = GridSpec::Covering(scenario_.bounds_min, scenario_.bounds_max, params_.coverage.resolution_m);
 

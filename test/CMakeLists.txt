@@ -4,6 +4,7 @@ add_executable(mldm_tests
   sim/episode_test.cpp
   sim/generators_test.cpp
   sim/input_test.cpp
+  sim/limits_test.cpp
   sim/occupancy_test.cpp
   sim/geometry_test.cpp
   sim/rng_test.cpp
