@@ -145,9 +145,7 @@ int Evaluate(const EvaluateArgs& a) {
     while (std::find(label.begin(), label.end(), l) != label.end()) l += "_" + std::to_string(i);
     label.push_back(l);
   }
-  std::error_code ec;
-  std::filesystem::create_directories(a.out, ec);
-  if (ec) throw sim::InputError(a.out, "--out", a.out, "cannot create the directory: " + ec.message());
+  sim::PrepareOutputDirectory(a.out, "--out");
 
   struct Job {
     std::size_t scenario, layout, planner;

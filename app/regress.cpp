@@ -120,8 +120,7 @@ int RegressAdd(const RegressAddArgs& a) {
     return 1;
   }
 
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw sim::InputError(dir, "--dir", dir, "cannot create the directory: " + ec.message());
+  sim::PrepareOutputDirectory(dir, "--dir");
   int added = 0, skipped = 0;
   for (const auto& add : additions) {
     if (add.target.empty()) {

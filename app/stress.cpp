@@ -107,9 +107,7 @@ int Stress(const StressArgs& a) {
   std::unique_ptr<search::System> system = search::MakeSystem(setup.spec, "stress");
   if (a.solver == "cem" && !system->AcceptsProposal())
     throw sim::InputError("--solver", "", "cem", "the system does not sample under proposals");
-  std::error_code ec;
-  std::filesystem::create_directories(a.out, ec);
-  if (ec) throw sim::InputError(a.out, "--out", a.out, "cannot create the directory: " + ec.message());
+  sim::PrepareOutputDirectory(a.out, "--out");
 
   InterruptGuard guard;
   const std::string label = setup.label + ", " + a.solver;
@@ -150,6 +148,7 @@ int Stress(const StressArgs& a) {
   }
   // Case files of an earlier run in the same directory that this run did not write again.
   static const std::regex case_name(R"(case-[0-9]{3,}-[A-Za-z0-9_-]+\.json)");
+  std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(a.out, ec)) {
     const std::string file = entry.path().filename().string();
     if (!std::regex_match(file, case_name)) continue;

@@ -3,20 +3,23 @@
 # "Memory"): runs `stress` on the cave (MLDM, MCTS, one thread) for SECONDS with
 # ast.mcts.max_snapshot_mb = CAP, samples its resident set every 10 s, and writes OUT.csv
 # (seconds, resident MB) and OUT.svg (the curve, with the cap drawn), and prints the search's
-# snapshot statistics.
+# snapshot statistics. Further `--set` assignments may follow the build directory (for example
+# ast.mcts.snapshot_every=1, so that every node keeps a snapshot and the cap binds sooner).
 #
-#   bench/stress_memory.sh SECONDS CAP_MB OUT [BUILD_DIR]
+#   bench/stress_memory.sh SECONDS CAP_MB OUT [BUILD_DIR [KEY=VALUE...]]
 set -eu
 cd "$(dirname "$0")/.."
 seconds=$1
 cap=$2
 out=$3
 build=${4:-build}
+sets=()
+for kv in "${@:5}"; do sets+=(--set "$kv"); done
 bin=$build/app/mldm-ast
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 "$bin" stress --scenario cave --planner mldm --solver mcts --seconds "$seconds" --seed 1 \
-  --set ast.mcts.max_snapshot_mb="$cap" --out "$dir/cases" --json >"$dir/summary.json" 2>"$dir/progress.txt" &
+  --set ast.mcts.max_snapshot_mb="$cap" "${sets[@]}" --out "$dir/cases" --json >"$dir/summary.json" 2>"$dir/progress.txt" &
 pid=$!
 start=$(date +%s)
 echo "seconds,resident_mb" >"$out.csv"
@@ -34,7 +37,11 @@ s = json.load(open(summary))
 stats = s.get("stats", s)
 peak = max(b for _, b in rows)
 print("peak resident set %.0f MB (cap %.0f MB); %s" % (peak, cap,
-      ", ".join("%s %s" % (k, stats[k]) for k in ("iterations", "sim_steps", "replay_steps", "stored_snapshots", "stored_snapshot_bytes") if k in stats)))
+      ", ".join("%s %s" % (k, stats[k]) for k in ("iterations", "tree_nodes", "sim_steps", "replay_steps", "stored_snapshots", "stored_snapshot_bytes") if k in stats)))
+if stats.get("tree_nodes"):
+    nodes = stats["tree_nodes"]
+    print("per tree node: %.1f KB of snapshots; %.1f KB of resident set above the first sample (%.1f MB)" % (
+          stats.get("stored_snapshot_bytes", 0) / 1024.0 / nodes, (peak - rows[0][1]) * 1024.0 / nodes, rows[0][1]))
 W, H, L, B = 640, 360, 60, 40
 tmax = max(a for a, _ in rows) or 1.0
 ymax = max(peak, cap) * 1.1

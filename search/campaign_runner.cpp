@@ -357,9 +357,7 @@ RunOutcome RunCampaign(const CampaignSpec& spec, const RunOptions& o, const Chec
     ck.rank = o.rank;
     ck.ranks = o.ranks;
   }
-  std::error_code ec;
-  std::filesystem::create_directories(o.out, ec);
-  if (ec) throw sim::InputError(o.out, "--out", o.out, "cannot create the directory: " + ec.message());
+  sim::PrepareOutputDirectory(o.out, "--out");
   if (resume) {
     // The temporary files of writes that a kill -9 cut short: this rank's checkpoint's and
     // cases', and on rank 0 the merged cases' and the pictures'.

@@ -2,7 +2,9 @@
 
 #include <cctype>
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -237,6 +239,22 @@ void RemoveStaleTemporaries(const std::string& folder, const std::string& prefix
     const std::string name = entry.path().filename().string();
     if (name.rfind(start, 0) == 0 && name.find(".tmp.") != std::string::npos) std::filesystem::remove(entry.path(), e);
   }
+}
+
+void PrepareOutputDirectory(const std::string& dir, const std::string& field) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError(dir, field, dir, "cannot create the directory: " + ec.message());
+  if (!std::filesystem::is_directory(dir, ec)) throw InputError(dir, field, dir, "not a directory");
+  const std::string probe = (std::filesystem::path(dir) / (".write-probe.tmp." + std::to_string(::getpid()))).string();
+  std::FILE* f = std::fopen(probe.c_str(), "wb");
+  const int open_error = errno;
+  bool ok = f != nullptr && std::fputc('x', f) != EOF;
+  if (f != nullptr) ok = std::fclose(f) == 0 && ok;
+  const int write_error = errno;
+  std::filesystem::remove(probe, ec);
+  if (!ok)
+    throw InputError(dir, field, dir, std::string("cannot write files there: ") + std::strerror(f == nullptr ? open_error : write_error));
 }
 
 void WriteFileAtomicVia(const std::string& path, const std::function<void(const std::string&)>& write) {

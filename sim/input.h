@@ -99,6 +99,12 @@ inline constexpr double kMaxGridCells = 25e6;
 void RequireGridCells(double width_m, double height_m, double resolution_m, const std::string& file,
                       const std::string& field, const std::string& what);
 
+// Makes the directory `dir` (and its parents) and checks, by writing and removing a small file
+// in it, that files can be written there: an InputError naming `dir` and `field` otherwise. The
+// commands that write into a directory call it before any work, so that a read-only or missing
+// place fails at once, not after hours of search.
+void PrepareOutputDirectory(const std::string& dir, const std::string& field);
+
 // Writes through a temporary file in the same directory and renames it into place, so a
 // crash or an error never leaves half a file. `write` fills the stream.
 void WriteFileAtomic(const std::string& path, const std::function<void(std::ostream&)>& write);

@@ -57,6 +57,12 @@ Shape ReadShape(const JsonNode& n, std::initializer_list<std::string_view> extra
     const JsonNode p = n.At("polygon");
     Polygon poly{ReadPoints(p, 3)};
     if (std::fabs(PolygonArea(poly.points)) < 1e-6) p.Fail("polygon has no area");
+    // Thinner than 1 cm across its longest side, a polygon collapses in the physics engine's
+    // single precision (found by fuzzing: Box2D's hull then asserts).
+    double longest = 0.0;
+    for (std::size_t i = 0; i < poly.points.size(); ++i)
+      longest = std::max(longest, Norm(poly.points[(i + 1) % poly.points.size()] - poly.points[i]));
+    if (2.0 * std::fabs(PolygonArea(poly.points)) / longest < 0.01) p.Fail("polygon thinner than 1 cm");
     return poly;
   }
   if (n.Has("box")) {
@@ -64,6 +70,7 @@ Shape ReadShape(const JsonNode& n, std::initializer_list<std::string_view> extra
     b.AllowOnly({"min", "max"});
     const Vec2 lo = ReadPoint(b.At("min")), hi = ReadPoint(b.At("max"));
     if (!(hi.x > lo.x && hi.y > lo.y)) b.At("max").Fail("box max must exceed min in x and y");
+    if (hi.x - lo.x < 0.01 || hi.y - lo.y < 0.01) b.At("max").Fail("box thinner than 1 cm");
     return Polygon{{lo, {hi.x, lo.y}, hi, {lo.x, hi.y}}};
   }
   if (n.Has("circle")) {

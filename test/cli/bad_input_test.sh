@@ -63,6 +63,13 @@ expect_error "compare: bad key" "planner.kind" -- compare planner.kind=teleport 
 expect_error "compare: chart type" "must end in .png or .svg" -- compare threshold=8 --system walk1d --budget 100000000000 --out "$tmp/c.jpg"
 expect_error "compare: table folder" "no such directory" -- compare threshold=8 --system walk1d --budget 100000000000 --out "$tmp/c.png" --table "$tmp/none/t.md"
 
+# An output directory that cannot be written fails at once, before any search: sysfs lets no
+# one create files, root included. (This robot campaign would take minutes.)
+expect_error "search: read-only --out" "cannot write files there" -- search --scenario cave --planner mldm --iterations 1000 --out /sys/kernel
+expect_error "stress: read-only --out" "cannot write files there" -- stress --scenario cave --planner mldm --iterations 1000 --out /sys/kernel
+expect_error "evaluate: read-only --out" "cannot write files there" -- evaluate --seeds 1,2,3 --out /sys/kernel
+expect_error "regress: read-only --dir" "cannot write files there" -- regress add "$(dirname "$0")/../../test/fuzz/corpus/regression/walk1d-crossing-8fa2de57ba9181be.json" --dir /sys/kernel
+
 # --help works everywhere and exits 0.
 for sub in "" explore render scenario config estimate compare; do
   if "$bin" $sub --help >/dev/null 2>&1; then ok; else bad "$sub --help"; fi

@@ -172,7 +172,7 @@ TEST(FuzzFindings, TextThatIsNotUtf8IsRejectedWhereItEnters) {
   sim::ConfigRegistry registry;
   std::string kind = "a";
   registry.Add("kind", &kind, {"a", "b"}, "a choice");
-  const std::string m = InputErrorOf([&] { registry.Set("kind=gau\x8d\x8ceqton"); });
+  const std::string m = InputErrorOf([&] { registry.Set("kind=gau\x8d\x8c" "eqton"); });
   EXPECT_THAT(m, HasSubstr("--set"));
   EXPECT_THAT(m, HasSubstr("'kind'"));
   EXPECT_THAT(m, HasSubstr("not valid UTF-8"));
@@ -180,6 +180,16 @@ TEST(FuzzFindings, TextThatIsNotUtf8IsRejectedWhereItEnters) {
   // An error message quoting such a value does not itself fail.
   const nlohmann::json doc = {{"name", std::string("a\x8d")}};
   EXPECT_THAT(InputErrorOf([&] { sim::JsonNode(doc, "f.json").At("name").Fail("bad"); }), HasSubstr("bad"));
+}
+
+TEST(FuzzFindings, ShapesTooThinForThePhysicsEngineAreRejected) {
+  nlohmann::json doc = Room(20.0);
+  doc["walls"] = {{{"box", {{"min", {8.6, 16.0}}, {"max", {16.0, 16.0000000004}}}}}};
+  EXPECT_THAT(InputErrorOf([&] { sim::ParseScenario(doc, "thin.json"); }), HasSubstr("box thinner than 1 cm"));
+  doc["walls"] = {{{"polygon", {{1.0, 1.0}, {9.0, 1.0}, {5.0, 1.003}}}}};  // a sliver 3 mm high
+  EXPECT_THAT(InputErrorOf([&] { sim::ParseScenario(doc, "thin.json"); }), HasSubstr("polygon thinner than 1 cm"));
+  doc["walls"] = {{{"box", {{"min", {8.6, 16.0}}, {"max", {16.0, 16.02}}}}}};  // 2 cm: a world
+  EXPECT_NO_THROW(sim::World(sim::ParseScenario(doc, "thin.json"), sim::SimParams{}));
 }
 
 }  // namespace

@@ -199,6 +199,15 @@ TEST(OccupancyImages, BadImagesNameTheFile) {
               HasSubstr("more cells than the limit of 5"));
   EXPECT_THAT(ErrorOf([&] { ReadImage(files.Png("six.png", 3, 1, {1, 2, 3, 4, 5, 6}), small); }),
               HasSubstr("more cells than the limit of 5"));
+  // The file limits: the image's bytes and the YAML's, checked before they are read.
+  MapLimits tiny;
+  tiny.max_file_bytes = 10;
+  tiny.max_yaml_bytes = 10;
+  EXPECT_THAT(ErrorOf([&] { ReadImage(files.Pgm("four.pgm", {{1, 2}, {3, 4}}), tiny); }), HasSubstr("four.pgm"));
+  EXPECT_THAT(ErrorOf([&] { ReadImage(files.Pgm("four.pgm", {{1, 2}, {3, 4}}), tiny); }), HasSubstr("limit"));
+  const std::string yaml = files.Yaml("long.yaml", "image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n");
+  EXPECT_THAT(ErrorOf([&] { ReadMapYaml(yaml, tiny); }), HasSubstr("long.yaml"));
+  EXPECT_THAT(ErrorOf([&] { ReadMapYaml(yaml, tiny); }), HasSubstr("limit"));
 }
 
 TEST(OccupancyYaml, FieldsDefaultsAndRelativeImage) {
