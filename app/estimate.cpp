@@ -18,6 +18,7 @@
 #include "ast/trace.h"
 #include "search/case.h"
 #include "search/estimate.h"
+#include "search/estimate_checkpoint.h"
 #include "sim/chart.h"
 #include "sim/input.h"
 #include "sim/stats.h"
@@ -290,11 +291,43 @@ int EstimateCommand(const EstimateArgs& a) {
   std::vector<std::string> layouts;
   search::EstimateConfig config;
   search::SimulationFactories factory;
+  // With --checkpoint or --resume: the checkpoint, its journal extended as the estimate runs.
+  search::EstimateCheckpoint ck;
+  const std::string ck_path = a.resume.empty() ? a.checkpoint : a.resume;
+  bool exact = a.exact;
   const bool good = InputChecked(place, [&] {
-    specs = SystemsOf(a, a.layouts, &label, &layouts);
-    config = MakeConfig(a.method, a.budget, a.seed, a.reset_seed, a.threads, a.particles, a.runs, a.population);
-    if (a.exact && specs.front().kind != "walk1d") throw sim::InputError("--exact", "", "", "only for --system walk1d");
-    if (a.repeat < 0 || a.repeat > 100000) throw sim::InputError("--repeat", "", std::to_string(a.repeat), "must be in [0, 1e5]");
+    if (!std::isfinite(a.checkpoint_s) || a.checkpoint_s <= 0 || a.checkpoint_s > 1e6)
+      throw sim::InputError("--checkpoint-every", "", std::to_string(a.checkpoint_s), "must be in (0, 1e6] seconds");
+    if (!a.resume.empty()) {
+      for (const std::string& o : a.given) throw sim::InputError(o, "", "", "not with --resume: the estimate comes from its checkpoint");
+      if (!a.checkpoint.empty())
+        throw sim::InputError("--checkpoint", "", a.checkpoint, "not with --resume: the checkpoint resumed is the one written");
+      if (a.threads < 0 || a.threads > 4096) throw sim::InputError("--threads", "", std::to_string(a.threads), "must be in [0, 4096]");
+      ck = search::ReadEstimateCheckpoint(a.resume);
+      specs = ck.systems;
+      label = ck.label;
+      layouts = ck.layouts;
+      config = ck.config;
+      config.threads = a.threads;
+      exact = ck.exact;
+    } else {
+      specs = SystemsOf(a, a.layouts, &label, &layouts);
+      config = MakeConfig(a.method, a.budget, a.seed, a.reset_seed, a.threads, a.particles, a.runs, a.population);
+      if (a.exact && specs.front().kind != "walk1d") throw sim::InputError("--exact", "", "", "only for --system walk1d");
+      if (a.repeat < 0 || a.repeat > 100000) throw sim::InputError("--repeat", "", std::to_string(a.repeat), "must be in [0, 1e5]");
+      if (!a.checkpoint.empty()) {
+        if (a.repeat > 0) throw sim::InputError("--checkpoint", "", a.checkpoint, "not with --repeat");
+        if (std::filesystem::exists(a.checkpoint))
+          throw sim::InputError(a.checkpoint, "--checkpoint", "", "is there already: continue it with --resume, or remove it");
+        const std::string dir = std::filesystem::path(a.checkpoint).parent_path().string();
+        sim::PrepareOutputDirectory(dir.empty() ? "." : dir, "--checkpoint");
+        ck.systems = specs;
+        ck.label = label;
+        ck.layouts = layouts;
+        ck.config = config;
+        ck.exact = a.exact;
+      }
+    }
     factory = FactoriesOf(specs);
   });
   if (!good) return 2;
@@ -302,36 +335,66 @@ int EstimateCommand(const EstimateArgs& a) {
   const bool root = spread.root();
   InterruptGuard guard;
   const auto t0 = std::chrono::steady_clock::now();
-  const std::string what = label + ", " + a.method + (place.size > 1 ? ", " + std::to_string(place.size) + " processes" : "");
+  const std::string what = label + ", " + config.method + (place.size > 1 ? ", " + std::to_string(place.size) + " processes" : "");
   if (a.repeat == 0) {
-    Ticker ticker(what, a.runs > 0 ? 0 : config.budget_steps, place.size, root);
-    const search::Estimate e = search::EstimateFailureProbability(factory, config, ticker.Hooks(&spread.processes));
+    Ticker ticker(what, config.ams_runs > 0 ? 0 : config.budget_steps, place.size, root);
+    search::EstimateHooks hooks = ticker.Hooks(&spread.processes);
+    const double elapsed_before = ck.elapsed_s;
+    auto since_start = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    // Rank 0 writes the checkpoint (every rank holds the same journal).
+    auto save = [&](bool complete) {
+      ck.complete = complete;
+      ck.elapsed_s = elapsed_before + since_start();
+      search::WriteEstimateCheckpoint(ck_path, ck);
+    };
+    auto last_save = std::chrono::steady_clock::now();
+    if (!ck_path.empty()) {
+      // A write killed mid-way left its temporary file: the checkpoint itself is whole.
+      const std::filesystem::path p(ck_path);
+      if (root) sim::RemoveStaleTemporaries(p.parent_path().empty() ? "." : p.parent_path().string(), p.filename().string());
+      hooks.journal = &ck.journal;
+      if (root) {
+        save(ck.complete);  // at once: the file is there (and writable) from the start
+        hooks.journaled = [&](const search::EstimateJournal&) {
+          if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last_save).count() < a.checkpoint_s) return;
+          save(false);
+          last_save = std::chrono::steady_clock::now();
+        };
+      }
+    }
+    const search::Estimate e = search::EstimateFailureProbability(factory, config, hooks);
     ticker.Stop();
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall = since_start();
     if (!root) return 0;
+    if (!ck_path.empty()) save(!e.interrupted);
     nlohmann::json j = search::ToJson(e);
     j["system"] = label;
-    j["seed"] = a.seed;
-    j["reset_seed"] = a.reset_seed ? nlohmann::json(*a.reset_seed) : nlohmann::json(nullptr);
+    j["seed"] = config.seed;
+    j["reset_seed"] = config.reset_seed ? nlohmann::json(*config.reset_seed) : nlohmann::json(nullptr);
     j["layouts"] = layouts;
-    j["budget"] = a.budget;
+    j["budget"] = config.budget_steps;
     j["wall_seconds"] = wall;
     j["processes"] = place.size;
-    if (a.exact) j["exact"] = Walk1dExactOf(specs.front());
+    if (!ck_path.empty()) j["checkpoint"] = ck_path;
+    if (exact) j["exact"] = Walk1dExactOf(specs.front());
     if (a.json) {
       std::cout << j.dump() << '\n';
       for (const auto& w : e.warnings) std::fprintf(stderr, "mldm-ast: warning: %s\n", w.c_str());
     } else {
       PrintEstimate(label, e, wall, layouts);
-      if (a.exact) std::printf("  exact: %s\n", Fmt(j["exact"].get<double>()).c_str());
+      if (exact) std::printf("  exact: %s\n", Fmt(j["exact"].get<double>()).c_str());
     }
+    if (e.interrupted && !ck_path.empty())
+      std::fprintf(stderr, "mldm-ast: interrupted; the checkpoint holds what was done: --resume %s continues it\n", ck_path.c_str());
     return e.interrupted ? 130 : 0;
   }
   // A study: `repeat` independent estimates; their spread against the reference.
   const double reference = a.exact ? Walk1dExactOf(specs.front()) : NAN;
   std::vector<double> ps, steps, rel;
   int covered = 0, zero = 0;
-  const search::EstimateHooks hooks{&spread.processes, &g_interrupted, nullptr, {}};
+  search::EstimateHooks hooks;
+  hooks.processes = &spread.processes;
+  hooks.cancel = &g_interrupted;
   int done = 0;
   for (int r = 0; r < a.repeat; ++r) {
     config.seed = a.seed + static_cast<std::uint64_t>(r);

@@ -27,6 +27,12 @@ struct EstimateArgs : SystemArgs {
   int repeat = 0;        // > 0: that many estimates with seeds seed, seed + 1, ...: RMSE and coverage
   bool exact = false;    // walk1d: compare with the exact probability (density propagation)
   bool json = false;
+  // An estimate checkpoint (search/estimate_checkpoint.h) to write as it goes, a new file; or
+  // one to continue (then the estimate comes from it, and `given` must be empty).
+  std::string checkpoint;
+  std::string resume;
+  double checkpoint_s = 60.0;      // seconds between checkpoints
+  std::vector<std::string> given;  // the options given that define the estimate (for --resume)
 };
 
 int EstimateCommand(const EstimateArgs& args);

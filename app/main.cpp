@@ -335,6 +335,9 @@ int main(int argc, char** argv) {
   estimate->add_option("--repeat", es.repeat, "Run this many estimates (seeds seed, seed + 1, ...): relative RMSE and coverage");
   estimate->add_flag("--exact", es.exact, "walk1d: compare with the exact probability");
   estimate->add_flag("--json", es.json, "Print one JSON object");
+  estimate->add_option("--checkpoint", es.checkpoint, "Write a checkpoint of the estimate to this new file as it goes (resume it with --resume)");
+  estimate->add_option("--resume", es.resume, "Continue the estimate in this checkpoint: the same result as straight through");
+  estimate->add_option("--checkpoint-every", es.checkpoint_s, "Seconds between checkpoints")->capture_default_str();
 
   CompareConfigsArgs cc;
   auto* compare_cfg = app.add_subcommand("compare", "Estimate P(failure) for several configurations with the same budget: table and bar chart");
@@ -386,7 +389,12 @@ int main(int argc, char** argv) {
     if (regress->parsed()) return run_regress();
     if (search_cmd->parsed()) return Search(se);
 
-    if (estimate->parsed()) return EstimateCommand(es);
+    if (estimate->parsed()) {
+      for (const char* o : {"--system", "--scenario", "--planner", "--config", "--set", "--method", "--budget", "--seed", "--reset-seed",
+                            "--layouts", "--runs", "--particles", "--population", "--repeat", "--exact"})
+        if (estimate->count(o) > 0) es.given.push_back(o);
+      return EstimateCommand(es);
+    }
     if (compare_cfg->parsed()) return CompareCommand(cc);
     if (render->parsed()) return Render(r_scenario, r_log, r_out, r_title, r_region, r_at);
     if (scenario->parsed()) return Scenario(s_scenario, s_out, s_json);

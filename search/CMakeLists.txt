@@ -9,6 +9,7 @@ add_library(mldm_search
   collector.cpp
   cross_entropy.cpp
   estimate.cpp
+  estimate_checkpoint.cpp
   estimation.cpp
   importance_sampling.cpp
   monte_carlo.cpp

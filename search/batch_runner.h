@@ -20,6 +20,7 @@
 #include <tbb/task_arena.h>
 
 #include "search/estimate.h"
+#include "sim/input.h"
 #include "sim/rng.h"
 
 namespace mldm::search::estimation {
@@ -124,6 +125,7 @@ class Reader {
     pos_ += static_cast<std::size_t>(n);
     return t;
   }
+  bool AtEnd() const { return pos_ == s_->size(); }
   std::vector<double> GetVector() {
     const std::uint64_t n = Get<std::uint64_t>();
     if (n > (s_->size() - pos_) / sizeof(double)) throw std::runtime_error("estimate: a process sent a truncated result");
@@ -161,12 +163,67 @@ class Runner {
   bool stopped() const { return stopped_; }
   const EstimateHooks& hooks() const { return hooks_; }
 
+  // Starts the next stage of the estimate: the Map calls that follow, until the next
+  // BeginStage, cover contiguous indices from the first one's, and the journal keeps them as one
+  // stage. Stages begin in the same order whatever the threads or processes.
+  void BeginStage() { ++stage_; }
+
   // out[j] = run(first + j) for j < n, each process running the j with j mod size = its rank.
   // False (and nothing in `out`) when the batch was cancelled on any process: the estimate
   // stops there. An error on any process is thrown on every one, after the exchange (so that
-  // none waits for the others for ever).
+  // none waits for the others for ever). With a journal, the results it holds are decoded from
+  // it (and checked: `check(result)` returns a problem, or nullptr) instead of run, and the
+  // others are appended to it.
+  template <typename T, typename Run, typename Encode, typename Decode, typename Check>
+  bool Map(std::int64_t first, std::int64_t n, Run run, Encode encode, Decode decode, Check check, std::vector<T>& out) {
+    EstimateJournal* journal = hooks_.journal;
+    if (!journal) return RunBatch(first, n, run, encode, decode, out);
+    if (stage_ < 0) throw std::logic_error("Runner::Map before BeginStage");
+    const auto k = static_cast<std::size_t>(stage_);
+    if (journal->stages.size() < k) throw std::logic_error("Runner: a stage was skipped");
+    if (journal->stages.size() == k) journal->stages.push_back({first, {}});
+    EstimateJournal::Stage& st = journal->stages[k];
+    const std::int64_t end = st.first + static_cast<std::int64_t>(st.records.size());
+    if (first < st.first || first > end)
+      throw sim::InputError(journal->origin, "stage " + std::to_string(k), std::to_string(st.first),
+                            "does not begin where this estimate's stage begins (index " + std::to_string(first) +
+                                "): the checkpoint is of another estimate");
+    out.clear();
+    const std::int64_t held = std::min(n, end - first);
+    for (std::int64_t j = 0; j < held; ++j) {
+      const std::string& rec = st.records[static_cast<std::size_t>(first - st.first + j)];
+      const char* problem = nullptr;
+      try {
+        Reader r(rec);
+        out.push_back(decode(r));
+        if (!r.AtEnd()) problem = "has bytes past its end";
+        else problem = check(out.back());
+      } catch (const std::runtime_error&) {
+        problem = "is truncated";
+      }
+      if (problem)
+        throw sim::InputError(journal->origin, "stage " + std::to_string(k) + " record " + std::to_string(first + j), "",
+                              std::string("does not decode as this estimate's result: it ") + problem);
+    }
+    if (held == n) return true;
+    std::vector<T> rest;
+    if (!RunBatch(first + held, n - held, run, encode, decode, rest)) {
+      out.clear();
+      return false;
+    }
+    for (T& v : rest) {
+      Bytes b;
+      encode(b, v);
+      st.records.push_back(b.str());
+      out.push_back(std::move(v));
+    }
+    if (hooks_.journaled) hooks_.journaled(*journal);
+    return true;
+  }
+
+  // Map without a journal.
   template <typename T, typename Run, typename Encode, typename Decode>
-  bool Map(std::int64_t first, std::int64_t n, Run run, Encode encode, Decode decode, std::vector<T>& out) {
+  bool RunBatch(std::int64_t first, std::int64_t n, Run run, Encode encode, Decode decode, std::vector<T>& out) {
     const int rank = Spread() ? hooks_.processes->rank : 0, size = Spread() ? hooks_.processes->size : 1;
     std::vector<std::int64_t> mine;
     for (std::int64_t j = rank; j < n; j += size) mine.push_back(j);
@@ -236,6 +293,7 @@ class Runner {
   std::int64_t budget_;
   int concurrency_ = 1;
   bool stopped_ = false;
+  int stage_ = -1;
 };
 
 }  // namespace mldm::search::estimation

@@ -122,6 +122,27 @@ struct EstimateProgress {
   std::int64_t planned = 0;      // splitting: this stage's runs, fixed before they ran
 };
 
+// What an estimate has finished, so that it can be resumed (an estimate checkpoint,
+// docs/FORMATS.md): the result of every finished episode (or splitting run) of every stage, in
+// the estimator's own record format, in the order the stages began. An estimate given a journal
+// takes the results it holds instead of running them again and appends the ones it runs; since
+// each result is a function of its stage and index alone, the resumed estimate equals the one
+// run straight through, bit for bit, whatever the threads or processes of each session.
+struct EstimateJournal {
+  struct Stage {
+    std::int64_t first = 0;             // the index of records[0]
+    std::vector<std::string> records;   // records[j]: the result of index first + j
+  };
+  std::vector<Stage> stages;
+  // Where it was read from, for the errors on records that do not decode.
+  std::string origin = "estimate checkpoint";
+  std::int64_t Records() const {
+    std::int64_t n = 0;
+    for (const auto& s : stages) n += static_cast<std::int64_t>(s.records.size());
+    return n;
+  }
+};
+
 struct EstimateHooks {
   const Processes* processes = nullptr;  // null: this process alone
   // Polled while episodes run; once true (a signal handler's flag, say) the batch running is
@@ -133,6 +154,12 @@ struct EstimateHooks {
   std::atomic<std::int64_t>* live_steps = nullptr;
   // Called on this process after each batch.
   std::function<void(const EstimateProgress&)> progress;
+  // Read and extended (see EstimateJournal); null: nothing kept. Every process of an estimate
+  // must be given the same journal.
+  EstimateJournal* journal = nullptr;
+  // Called on this process after each batch's results are appended to the journal (to write a
+  // checkpoint now and then).
+  std::function<void(const EstimateJournal&)> journaled;
 };
 
 Estimate EstimateFailureProbability(const SimulationFactory& factory, const EstimateConfig& config,

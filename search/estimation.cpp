@@ -62,6 +62,15 @@ Episode DecodeEpisode(Reader& r) {
   return e;
 }
 
+const char* EpisodeShape::operator()(const Episode& e) const {
+  if (e.system < 0 || e.system >= systems) return "names a system the estimate does not have";
+  if (e.failed && (e.kind < 0 || static_cast<std::size_t>(e.kind) >= kinds)) return "names a failure kind the system does not have";
+  if (e.steps < 1 || e.steps > max_steps) return "has a number of steps outside [1, max_steps]";
+  if (e.sum.size() != e.sum_sq.size() || e.sum.size() != (sums ? dims : 0)) return "has sums of the wrong size";
+  if (std::isnan(e.log_w) || std::isnan(e.score) || e.score > 0.0) return "has a weight or score that is not a number";
+  return nullptr;
+}
+
 double LogSumExp(const std::vector<double>& v) {
   double m = -kInf;
   for (double x : v) m = std::max(m, x);

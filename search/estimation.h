@@ -51,19 +51,33 @@ double LogSumExp(const std::vector<double>& v);
 Episode RunEpisode(Workers& workers, std::uint64_t seed, const Mixture* mixture, int max_steps,
                    const std::vector<ast::Disturbance>& nominal, const EstimateHooks& hooks);
 
+// What an episode of this estimate can be: its results read back from a journal are checked
+// against it (a checkpoint edited or of another estimate must not index past an array).
+struct EpisodeShape {
+  std::size_t kinds = 0;
+  int systems = 1;
+  std::size_t dims = 0;
+  int max_steps = 0;
+  bool sums = false;  // under a mixture: the per-dimension sums are kept
+  // A problem, or nullptr.
+  const char* operator()(const Episode& e) const;
+};
+
 // Runs episodes first, first + 1, ... in parallel batches, in index order, until the budget of
 // steps is reached (the episode that reaches it is the last one counted): the same episodes
 // whatever the thread or process count. `spent` (steps of earlier stages) is for progress.
+// The episodes are one stage of the journal (Runner::BeginStage).
 template <typename Run>
-std::vector<Episode> RunToBudget(Runner& runner, const char* stage, Run run, std::int64_t budget, std::int64_t max_episodes,
-                                 std::int64_t first = 0, std::int64_t spent = 0) {
+std::vector<Episode> RunToBudget(Runner& runner, const char* stage, Run run, const EpisodeShape& shape, std::int64_t budget,
+                                 std::int64_t max_episodes, std::int64_t first = 0, std::int64_t spent = 0) {
+  runner.BeginStage();
   std::vector<Episode> out;
   std::int64_t steps = 0, failures = 0;
   const std::int64_t batch = std::max<std::int64_t>(16, 4 * runner.Concurrency());
   for (std::int64_t i = first; steps < budget && static_cast<std::int64_t>(out.size()) < max_episodes; i += batch) {
     const std::int64_t n = std::min(batch, max_episodes - static_cast<std::int64_t>(out.size()));
     std::vector<Episode> eps;
-    if (!runner.Map(i, n, run, EncodeEpisode, DecodeEpisode, eps)) break;
+    if (!runner.Map(i, n, run, EncodeEpisode, DecodeEpisode, shape, eps)) break;
     for (auto& e : eps) {
       if (steps >= budget || static_cast<std::int64_t>(out.size()) >= max_episodes) break;
       steps += e.steps;

@@ -27,9 +27,10 @@ Estimate ImportanceSampling(Workers& workers, Runner& runner, const EstimateConf
       return RunEpisode(workers, base ^ sim::Mix64(static_cast<std::uint64_t>(i)), &m, c.max_steps, nominal, runner.hooks());
     };
   };
+  const EpisodeShape shape{kinds.size(), workers.systems(), nominal.size(), c.max_steps, true};
   bool reached = false;
   for (int it = 0; it < c.ce_iterations && !reached && used < fit_budget && !runner.stopped(); ++it) {
-    const auto eps = RunToBudget(runner, "fit", run(q), fit_budget - used, c.ce_population, next, used);
+    const auto eps = RunToBudget(runner, "fit", run(q), shape, fit_budget - used, c.ce_population, next, used);
     if (runner.stopped()) break;
     next += static_cast<std::int64_t>(eps.size());
     used += Steps(eps);
@@ -69,7 +70,7 @@ Estimate ImportanceSampling(Workers& workers, Runner& runner, const EstimateConf
 
   std::vector<Episode> eps;
   if (!runner.stopped())
-    eps = RunToBudget(runner, "episodes", run(final_q), c.budget_steps - used, std::numeric_limits<std::int64_t>::max(), next, used);
+    eps = RunToBudget(runner, "episodes", run(final_q), shape, c.budget_steps - used, std::numeric_limits<std::int64_t>::max(), next, used);
   e.sim_steps = used + Steps(eps);
   e.episodes = static_cast<std::int64_t>(eps.size());
   const double n = static_cast<double>(e.episodes);

@@ -255,15 +255,28 @@ Estimate Splitting(Workers& workers, Runner& runner, const EstimateConfig& c, co
   const int strata = workers.systems();
   std::int64_t steps = 0, failed = 0;
   // Runs 0, ..., count - 1 of `particles` from `base`, in batches; false once cancelled.
+  // A run read back from a journal must fit this estimate's arrays.
+  const auto check = [&](const AmsRun& r) -> const char* {
+    if (r.p_kind.size() != kinds.size() || r.starts_system.size() != static_cast<std::size_t>(strata)) return "has arrays of the wrong size";
+    if (!(r.p >= 0.0 && r.p <= 1.0) || r.steps < 0 || r.failed < 0 || r.failed > c.ams_particles || r.initial_failed < 0 ||
+        r.initial_failed > c.ams_particles || r.levels < 0)
+      return "has a probability or count out of range";
+    for (double v : r.p_kind)
+      if (!(v >= 0.0 && v <= 1.0)) return "has a probability out of range";
+    for (double v : r.starts_system)
+      if (!(v >= 0.0 && v <= 1e15)) return "has a count out of range";
+    return nullptr;
+  };
   auto run_all = [&](std::uint64_t base, std::int64_t count, int particles, bool stratified, const char* stage,
                      std::vector<AmsRun>& out) {
+    runner.BeginStage();
     for (std::int64_t i = 0; i < count; i += batch) {
       std::vector<AmsRun> got;
       const auto run = [&](std::int64_t j) {
         const int stratum = stratified && strata > 1 ? static_cast<int>(j % strata) : -1;
         return RunAms(workers, base ^ sim::Mix64(static_cast<std::uint64_t>(j)), particles, stratum, c, kinds.size(), runner.hooks());
       };
-      if (!runner.Map(i, std::min(batch, count - i), run, EncodeRun, DecodeRun, got)) return false;
+      if (!runner.Map(i, std::min(batch, count - i), run, EncodeRun, DecodeRun, check, got)) return false;
       for (auto& r : got) {
         steps += r.steps;
         failed += r.failed;

@@ -277,9 +277,11 @@ void WriteFileAtomic(const std::string& path, const std::function<void(std::ostr
   WriteFileAtomicVia(path, [&](const std::string& tmp) {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw InputError(path, "", "", "cannot create the file (does its directory exist?)");
+    errno = 0;
     write(out);
     out.flush();
-    if (!out) throw InputError(path, "", "", "write failed");
+    // A full disk (ENOSPC) or a quota: the temporary file is removed and the old file kept.
+    if (!out) throw InputError(path, "", "", std::string("write failed: ") + (errno != 0 ? std::strerror(errno) : "unknown error"));
   });
 }
 

@@ -7,7 +7,7 @@ mode="${2:-}"
 mpirun="${3:-mpirun}"
 source "$(dirname "$0")/lib.sh"
 # An estimate's JSON without what may differ between runs of the same estimate.
-figures() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); [d.pop(k) for k in ('wall_seconds','processes')]; print(json.dumps(d, sort_keys=True))" "$1"; }
+figures() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); [d.pop(k, None) for k in ('wall_seconds','processes','checkpoint')]; print(json.dumps(d, sort_keys=True))" "$1"; }
 
 # Under mpirun (second argument "mpi"): 2 ranks give what 1 process gives, bit for bit.
 if [ "$mode" = "mpi" ]; then
@@ -25,6 +25,19 @@ if [ "$mode" = "mpi" ]; then
     --out "$tmp/c2.png" --table "$tmp/c2.md" >/dev/null 2>&1
   "$bin" compare threshold=8 threshold=10 --system walk1d --method mc --budget 20000 --out "$tmp/c1.png" --table "$tmp/c1.md" >/dev/null 2>&1
   check "compare under mpirun: the same table" "cmp -s '$tmp/c1.md' '$tmp/c2.md'"
+  # Checkpoints under mpirun: kill -9 of mpirun and its ranks, then resume under mpirun: as one
+  # process straight through.
+  "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" estimate --system walk1d --set threshold=15 --method ams --budget 3000000 \
+    --seed 5 --threads 1 --checkpoint "$tmp/mck.jsonl" --checkpoint-every 0.1 >/dev/null 2>&1 &
+  pid=$!
+  wait_until 30 "[ -s '$tmp/mck.jsonl' ] && [ \$(wc -l < '$tmp/mck.jsonl') -ge 2 ]" || bad "mpirun: no checkpoint with records within 30 s"
+  kill -9 $(pgrep -P "$pid") "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
+  check "mpirun: the killed checkpoint is not complete" "head -1 '$tmp/mck.jsonl' | grep -q '\"complete\":false'"
+  "$bin" estimate --system walk1d --set threshold=15 --method ams --budget 3000000 --seed 5 --threads 2 --json >"$tmp/mck-one.json" 2>/dev/null
+  "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" estimate --resume "$tmp/mck.jsonl" --threads 1 --json >"$tmp/mck-two.json" 2>"$tmp/mck.err"
+  check "mpirun: resume after kill -9 exits 0" "[ $? -eq 0 ]" || cat "$tmp/mck.err"
+  check "mpirun: kill -9, then resume under mpirun: as one process straight through" "[ \"\$(figures '$tmp/mck-one.json')\" = \"\$(figures '$tmp/mck-two.json')\" ]"
   finish
 fi
 
@@ -60,6 +73,48 @@ for bad in "--scenario cave:5-2" "--scenario cave:1-x" "--scenario cave:1-3 --la
   "$bin" estimate $bad --budget 10 >/dev/null 2>"$tmp/bad.err"
   check "bad: $bad exits 2 with one line" "[ $? -eq 2 ] && [ \$(wc -l < '$tmp/bad.err') -eq 1 ]"
 done
+
+# Checkpoints: kill -9 at a checkpoint, then --resume, ends where a straight run ends, whatever
+# the threads; so does Ctrl-C then --resume; a finished checkpoint resumed gives it again.
+walk=(--system walk1d --set threshold=12 --set horizon=40)
+# Budgets of about a second each (the kill comes a tenth of a second in).
+declare -A budget=([mc]=10000000 [is]=6000000 [ams]=4000000)
+for m in mc is ams; do
+  "$bin" estimate "${walk[@]}" --method $m --budget ${budget[$m]} --seed 3 --threads 2 --json >"$tmp/ck-$m-straight.json" 2>/dev/null
+  "$bin" estimate "${walk[@]}" --method $m --budget ${budget[$m]} --seed 3 --threads 2 --checkpoint "$tmp/ck-$m.jsonl" --checkpoint-every 0.05 \
+    >/dev/null 2>&1 &
+  pid=$!
+  wait_until 30 "[ -s '$tmp/ck-$m.jsonl' ] && [ \$(wc -l < '$tmp/ck-$m.jsonl') -ge 2 ]" || bad "$m: no checkpoint with records within 30 s"
+  kill -9 "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
+  check "$m: after kill -9 the checkpoint is whole and not complete" "head -1 '$tmp/ck-$m.jsonl' | grep -q '\"complete\":false'"
+  "$bin" estimate --resume "$tmp/ck-$m.jsonl" --threads 1 --json >"$tmp/ck-$m-resumed.json" 2>"$tmp/ck-$m.err"
+  check "$m: resume exits 0" "[ $? -eq 0 ]" || cat "$tmp/ck-$m.err"
+  check "$m: kill -9, then resume on 1 thread: the straight estimate" "[ \"\$(figures '$tmp/ck-$m-straight.json')\" = \"\$(figures '$tmp/ck-$m-resumed.json')\" ]"
+  check "$m: the resumed checkpoint is complete" "head -1 '$tmp/ck-$m.jsonl' | grep -q '\"complete\":true'"
+  check "$m: no temporary file left" "! ls -A '$tmp' | grep -q '^\.ck-$m.jsonl.tmp'"
+done
+"$bin" estimate --resume "$tmp/ck-mc.jsonl" --json >"$tmp/ck-again.json" 2>/dev/null
+check "a finished checkpoint resumed: the same estimate" "[ \"\$(figures '$tmp/ck-mc-straight.json')\" = \"\$(figures '$tmp/ck-again.json')\" ]"
+"$bin" estimate "${walk[@]}" --method mc --budget 100000000000 --threads 2 --checkpoint "$tmp/ck-int.jsonl" --json >"$tmp/ck-int.json" 2>"$tmp/ck-int.err" &
+pid=$!
+wait_until 30 "[ -s '$tmp/ck-int.jsonl' ]" || bad "no checkpoint within 30 s"
+sleep 0.5
+interrupt "$pid"
+check "Ctrl-C with a checkpoint: exit 130" "[ $? -eq 130 ]"
+check "Ctrl-C with a checkpoint: it says how to resume" "grep -q -- '--resume' '$tmp/ck-int.err'"
+check "Ctrl-C with a checkpoint: the checkpoint holds the episodes done" "python3 -c \"
+import json,sys
+d=json.load(open('$tmp/ck-int.json')); h=json.loads(open('$tmp/ck-int.jsonl').readline())
+sys.exit(0 if not h['complete'] and h['stages'][0]['records'] >= d['episodes'] > 0 else 1)\""
+expect_error "resume with --method" "--method" -- estimate --resume "$tmp/ck-mc.jsonl" --method is
+expect_error "resume with --set" "--set" -- estimate --resume "$tmp/ck-mc.jsonl" --set threshold=3
+expect_error "resume of no file" "nothing.jsonl" -- estimate --resume "$tmp/nothing.jsonl"
+expect_error "resume of a case file" "format" -- estimate --resume "$tmp/ck-mc-straight.json"
+expect_error "a checkpoint there already" "--resume" -- estimate "${walk[@]}" --budget 100 --checkpoint "$tmp/ck-mc.jsonl"
+expect_error "a checkpoint with --repeat" "--repeat" -- estimate "${walk[@]}" --budget 100 --repeat 2 --checkpoint "$tmp/new.jsonl"
+expect_error "a checkpoint where nothing can be written" "/sys/kernel" -- estimate "${walk[@]}" --budget 100 --checkpoint /sys/kernel/ck.jsonl
+expect_error "bad --checkpoint-every" "--checkpoint-every" -- estimate "${walk[@]}" --budget 100 --checkpoint "$tmp/new.jsonl" --checkpoint-every 0
 
 # Ctrl-C: exit 130, and the estimate over the episodes finished, said to be interrupted.
 "$bin" estimate --system walk1d --set threshold=20 --method mc --budget 100000000000 --threads 2 --json >"$tmp/int.json" 2>"$tmp/int.err" &

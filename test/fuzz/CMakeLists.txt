@@ -1,6 +1,6 @@
 # The libFuzzer targets (docs/RELIABILITY.md): one per reader, each with a seed corpus in
 # corpus/NAME. `make fuzz` builds them and runs each for FUZZ_SECONDS.
-set(fuzz_targets scenario map config case checkpoint episode_log regression)
+set(fuzz_targets scenario map config case checkpoint estimate_checkpoint episode_log regression)
 foreach(name IN LISTS fuzz_targets)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_include_directories(fuzz_${name} PRIVATE ${PROJECT_SOURCE_DIR})

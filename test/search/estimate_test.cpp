@@ -543,5 +543,169 @@ TEST(Estimate, BadSettingsAreInputErrors) {
   EXPECT_THROW(c.Validate(), sim::InputError);
 }
 
+
+// Estimates whose results must agree bit for bit.
+void ExpectSame(const Estimate& a, const Estimate& b, const std::string& what) {
+  EXPECT_EQ(a.p, b.p) << what;
+  EXPECT_EQ(a.std_error, b.std_error) << what;
+  EXPECT_EQ(a.ci_low, b.ci_low) << what;
+  EXPECT_EQ(a.ci_high, b.ci_high) << what;
+  EXPECT_EQ(a.sim_steps, b.sim_steps) << what;
+  EXPECT_EQ(a.episodes, b.episodes) << what;
+  EXPECT_EQ(a.failures, b.failures) << what;
+  EXPECT_EQ(a.ess, b.ess) << what;
+  EXPECT_EQ(a.ce_fits, b.ce_fits) << what;
+  EXPECT_EQ(a.levels, b.levels) << what;
+  EXPECT_EQ(a.pilot_runs, b.pilot_runs) << what;
+  EXPECT_EQ(a.p_by_system, b.p_by_system) << what;
+  ASSERT_EQ(a.by_kind.size(), b.by_kind.size()) << what;
+  for (const auto& [k, v] : a.by_kind) {
+    EXPECT_EQ(v.p, b.by_kind.at(k).p) << what << " " << k;
+    EXPECT_EQ(v.ci_high, b.by_kind.at(k).ci_high) << what << " " << k;
+  }
+}
+
+// The first `keep` records of a journal, in stage order (a session killed after them).
+EstimateJournal Prefix(const EstimateJournal& j, std::int64_t keep) {
+  EstimateJournal out;
+  for (const auto& st : j.stages) {
+    if (keep <= 0) break;
+    EstimateJournal::Stage s{st.first, {}};
+    for (const auto& r : st.records) {
+      if (keep <= 0) break;
+      s.records.push_back(r);
+      --keep;
+    }
+    out.stages.push_back(std::move(s));
+  }
+  return out;
+}
+
+TEST(EstimateJournal, ResumedFromAnyPointAnEstimateIsTheStraightOne) {
+  struct Case {
+    std::string method;
+    SimulationFactories systems;
+    int ams_runs;
+  };
+  SimulationFactories layouts = {Walk(9), Walk(11)};
+  for (const Case& k : {Case{"mc", {Walk(12)}, 0}, Case{"is", {Walk(12)}, 0}, Case{"ams", {Walk(12)}, 0},
+                        Case{"ams", layouts, 6}, Case{"mc", layouts, 0}}) {
+    const std::string what = k.method + " over " + std::to_string(k.systems.size());
+    const Estimate straight = EstimateFailureProbability(k.systems, [&] {
+      EstimateConfig c = Config(k.method, 30000, 2);
+      c.ams_runs = k.ams_runs;
+      return c;
+    }());
+    EstimateConfig c = Config(k.method, 30000, 2);
+    c.ams_runs = k.ams_runs;
+    EstimateJournal full;
+    int calls = 0;
+    EstimateHooks hooks;
+    hooks.journal = &full;
+    hooks.journaled = [&](const EstimateJournal&) { ++calls; };
+    ExpectSame(EstimateFailureProbability(k.systems, c, hooks), straight, what + ", journaled");
+    const std::int64_t n = full.Records();
+    ASSERT_GT(n, 3) << what;
+    EXPECT_GT(calls, 0) << what;
+    if (k.method == "is") {
+      EXPECT_GE(full.stages.size(), 2u) << what;  // fits, then the final stage
+    }
+    // Resumed from a prefix, with another thread count: the same estimate, and the same journal.
+    for (const std::int64_t keep : {std::int64_t{0}, std::int64_t{1}, n / 3, n / 2 + 1, n - 1, n}) {
+      for (int threads : {1, 2}) {
+        EstimateJournal j = Prefix(full, keep);
+        EstimateHooks h;
+        h.journal = &j;
+        c.threads = threads;
+        const std::string at = what + ", resumed after " + std::to_string(keep) + " of " + std::to_string(n) + " on " +
+                               std::to_string(threads) + " threads";
+        ExpectSame(EstimateFailureProbability(k.systems, c, h), straight, at);
+        ASSERT_EQ(j.stages.size(), full.stages.size()) << at;
+        for (std::size_t s = 0; s < j.stages.size(); ++s) {
+          EXPECT_EQ(j.stages[s].first, full.stages[s].first) << at;
+          // The extra results of a last batch past the budget may differ in number by threads.
+          const std::size_t common = std::min(j.stages[s].records.size(), full.stages[s].records.size());
+          for (std::size_t r = 0; r < common; ++r) EXPECT_EQ(j.stages[s].records[r], full.stages[s].records[r]) << at;
+        }
+      }
+    }
+  }
+}
+
+TEST(EstimateJournal, AnInterruptedEstimateResumesToTheStraightOne) {
+  for (const std::string m : {"mc", "is", "ams"}) {
+    const Estimate straight = EstimateFailureProbability(Walk(12), Config(m, 30000, 2));
+    EstimateJournal j;
+    std::atomic<bool> cancel{false};
+    int batches = 0;
+    EstimateHooks hooks;
+    hooks.journal = &j;
+    hooks.cancel = &cancel;
+    hooks.journaled = [&](const EstimateJournal&) {
+      if (++batches == 2) cancel = true;
+    };
+    EXPECT_TRUE(EstimateFailureProbability(Walk(12), Config(m, 30000, 2), hooks).interrupted) << m;
+    EXPECT_GT(j.Records(), 0) << m;
+    cancel = false;
+    hooks.journaled = nullptr;
+    const Estimate resumed = EstimateFailureProbability(Walk(12), Config(m, 30000, 1), hooks);
+    EXPECT_FALSE(resumed.interrupted) << m;
+    ExpectSame(resumed, straight, m + ", interrupted then resumed");
+  }
+}
+
+TEST(EstimateJournal, SpreadOverProcessesAResumedEstimateIsWhatOneProcessGives) {
+  for (const std::string m : {"mc", "is", "ams"}) {
+    EstimateJournal full;
+    EstimateHooks hooks;
+    hooks.journal = &full;
+    const Estimate one = EstimateFailureProbability(Walk(12), Config(m, 30000, 2), hooks);
+    constexpr int kSize = 3;
+    std::vector<Estimate> got(kSize);
+    std::vector<EstimateJournal> journals(kSize, Prefix(full, full.Records() / 2));
+    OnProcesses(kSize, [&](EstimateHooks h, int r) {
+      h.journal = &journals[static_cast<std::size_t>(r)];
+      got[static_cast<std::size_t>(r)] = EstimateFailureProbability(Walk(12), Config(m, 30000, 1), h);
+    });
+    for (int r = 0; r < kSize; ++r) {
+      ExpectSame(got[static_cast<std::size_t>(r)], one, m + ", process " + std::to_string(r));
+      EXPECT_EQ(journals[static_cast<std::size_t>(r)].stages.size(), full.stages.size()) << m;
+    }
+  }
+}
+
+TEST(EstimateJournal, ARecordThatDoesNotFitTheEstimateIsAnInputError) {
+  for (const std::string m : {"mc", "ams"}) {
+    EstimateJournal full;
+    EstimateHooks hooks;
+    hooks.journal = &full;
+    EstimateFailureProbability(Walk(12), Config(m, 20000, 2), hooks);
+    ASSERT_FALSE(full.stages.empty());
+    auto edited = [&](auto edit) {
+      EstimateJournal j = full;
+      j.origin = "ck.jsonl";
+      edit(j.stages.back().records.front());
+      EstimateHooks h;
+      h.journal = &j;
+      try {
+        EstimateFailureProbability(Walk(12), Config(m, 20000, 2), h);
+      } catch (const sim::InputError& e) {
+        return std::string(e.what());
+      }
+      return std::string("no error");
+    };
+    EXPECT_NE(edited([](std::string& r) { r.pop_back(); }).find("ck.jsonl"), std::string::npos) << m;
+    EXPECT_NE(edited([](std::string& r) { r += 'x'; }).find("past its end"), std::string::npos) << m;
+    // Every byte of a record set to 0x7f: counts, kinds and probabilities out of range.
+    EXPECT_NE(edited([](std::string& r) { r.assign(r.size(), '\x7f'); }).find("does not decode"), std::string::npos) << m;
+  }
+  // A journal of another estimate: its stage begins elsewhere.
+  EstimateJournal j;
+  j.stages.push_back({5, {}});
+  EstimateHooks h;
+  h.journal = &j;
+  EXPECT_THROW(EstimateFailureProbability(Walk(12), Config("mc", 1000, 2), h), sim::InputError);
+}
+
 }  // namespace
 }  // namespace mldm::search
