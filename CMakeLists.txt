@@ -30,7 +30,8 @@ if(MLDM_LTO AND NOT MLDM_SANITIZE AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWit
   set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
 endif()
 
-# Bit-for-bit determinism: no fused multiply-add contraction, no fast-math.
+# Bit-for-bit determinism: no fused multiply-add contraction, no fast-math (docs/RELIABILITY.md;
+# the test build.determinism_flags checks every compile command for it).
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -ffp-contract=off)
 if(MLDM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -8,7 +8,7 @@ PACKAGES := cmake make g++ pkg-config libeigen3-dev libnlopt-cxx-dev libbox2d-de
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 RUN_OUT ?= results/run
 
-.PHONY: all deps configure build run test sanitize fuzz bench clean
+.PHONY: all deps configure build run test sanitize fuzz determinism bench clean
 
 all: build
 
@@ -66,6 +66,16 @@ fuzz: deps
 	  -DMLDM_BUILD_TESTS=OFF -DMLDM_BUILD_BENCH=OFF -DMLDM_MPI=OFF
 	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzzers
 	test/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
+
+# Determinism across optimization (docs/RELIABILITY.md): mldm-ast built at -O0 (a Debug build
+# of its own) replays every case of the regression suite, all recorded by the Release build,
+# bit for bit. Not in .ci/run (its time budget); the flags that make it hold are pinned by the
+# build.determinism_flags test, which is.
+O0_BUILD ?= build-O0
+determinism: deps
+	cmake -S . -B $(O0_BUILD) -DCMAKE_BUILD_TYPE=Debug -DMLDM_BUILD_BENCH=OFF $(CMAKE_FLAGS)
+	cmake --build $(O0_BUILD) -j $(JOBS) --target mldm-ast
+	for c in results/regression/*.json; do $(O0_BUILD)/app/mldm-ast regress check $$c || exit 1; done
 
 bench: build
 	$(BUILD)/bench/mldm-bench --benchmark_min_time=0.5

@@ -17,7 +17,7 @@
 #include "app/mpi.h"
 #include "ast/trace.h"
 #include "search/case.h"
-#include "search/estimate.h"
+#include "ast/estimate.h"
 #include "search/estimate_checkpoint.h"
 #include "sim/chart.h"
 #include "sim/input.h"
@@ -27,7 +27,7 @@ namespace mldm {
 
 namespace {
 
-search::EstimateConfig MakeConfig(const std::string& method, std::int64_t budget, std::uint64_t seed,
+ast::EstimateConfig MakeConfig(const std::string& method, std::int64_t budget, std::uint64_t seed,
                                   std::optional<std::uint64_t> reset_seed, int threads, int particles, int runs, int population) {
   if (budget < 1 || budget > 100000000000LL) throw sim::InputError("--budget", "", std::to_string(budget), "must be in [1, 1e11] simulator steps");
   if (threads < 0 || threads > 4096) throw sim::InputError("--threads", "", std::to_string(threads), "must be in [0, 4096]");
@@ -35,7 +35,7 @@ search::EstimateConfig MakeConfig(const std::string& method, std::int64_t budget
   if (runs < 0 || runs > 1000000) throw sim::InputError("--runs", "", std::to_string(runs), "must be in [0, 1e6]");
   if (runs > 0 && method != "ams") throw sim::InputError("--runs", "", std::to_string(runs), "only for --method ams");
   if (population < 2 || population > 10000000) throw sim::InputError("--population", "", std::to_string(population), "must be in [2, 1e7]");
-  search::EstimateConfig c;
+  ast::EstimateConfig c;
   c.method = method;
   c.budget_steps = budget;
   c.seed = seed;
@@ -109,8 +109,8 @@ std::vector<search::SystemSpec> SystemsOf(const SystemArgs& a, int layouts, std:
 
 // Each spec is read and checked once, with its errors, and its world built once: every worker
 // thread's system of that spec shares it.
-search::SimulationFactories FactoriesOf(const std::vector<search::SystemSpec>& specs) {
-  search::SimulationFactories out;
+ast::SimulationFactories FactoriesOf(const std::vector<search::SystemSpec>& specs) {
+  ast::SimulationFactories out;
   for (const auto& spec : specs) {
     auto factory = std::make_shared<const search::SystemFactory>(spec, "estimate");
     out.push_back([factory]() -> std::unique_ptr<ast::Simulation> { return factory->Make(); });
@@ -125,7 +125,7 @@ std::string Fmt(double v) {
   return b;
 }
 
-void PrintEstimate(const std::string& label, const search::Estimate& e, double seconds, const std::vector<std::string>& layouts) {
+void PrintEstimate(const std::string& label, const ast::Estimate& e, double seconds, const std::vector<std::string>& layouts) {
   std::printf("%s, %s: p = %s, %s%% interval [%s, %s], relative error %s, %lld simulator steps (%.2f s)\n", label.c_str(),
               e.method.c_str(), Fmt(e.p).c_str(), "95", Fmt(e.ci_low).c_str(), Fmt(e.ci_high).c_str(), Fmt(e.rel_error).c_str(),
               static_cast<long long>(e.sim_steps), seconds);
@@ -167,12 +167,12 @@ class Ticker {
   Ticker(const Ticker&) = delete;
   Ticker& operator=(const Ticker&) = delete;
 
-  search::EstimateHooks Hooks(const search::Processes* processes) {
-    search::EstimateHooks h;
+  ast::EstimateHooks Hooks(const ast::Processes* processes) {
+    ast::EstimateHooks h;
     h.processes = processes;
     h.cancel = &g_interrupted;
     h.live_steps = &live_;
-    h.progress = [this](const search::EstimateProgress& p) {
+    h.progress = [this](const ast::EstimateProgress& p) {
       std::lock_guard<std::mutex> lock(mu_);
       last_ = p;
     };
@@ -243,12 +243,12 @@ class Ticker {
   std::atomic<std::int64_t> live_{0};
   std::mutex mu_;
   std::condition_variable cv_;
-  search::EstimateProgress last_;
+  ast::EstimateProgress last_;
   bool done_ = false;
   std::thread thread_;
 };
 
-// MPI for an estimate: every rank runs a share of each batch (search::Processes).
+// MPI for an estimate: every rank runs a share of each batch (ast::Processes).
 struct Spread {
   explicit Spread(const MpiPlace& place) : session(place) {
     processes.rank = session.rank();
@@ -256,7 +256,7 @@ struct Spread {
     processes.all_gather = [this](const std::string& s) { return session.AllGather(s); };
   }
   MpiSession session;
-  search::Processes processes;
+  ast::Processes processes;
   bool root() const { return processes.rank == 0; }
 };
 
@@ -289,8 +289,8 @@ int EstimateCommand(const EstimateArgs& a) {
   std::string label;
   std::vector<search::SystemSpec> specs;
   std::vector<std::string> layouts;
-  search::EstimateConfig config;
-  search::SimulationFactories factory;
+  ast::EstimateConfig config;
+  ast::SimulationFactories factory;
   // With --checkpoint or --resume: the checkpoint, its journal extended as the estimate runs.
   search::EstimateCheckpoint ck;
   const std::string ck_path = a.resume.empty() ? a.checkpoint : a.resume;
@@ -338,7 +338,7 @@ int EstimateCommand(const EstimateArgs& a) {
   const std::string what = label + ", " + config.method + (place.size > 1 ? ", " + std::to_string(place.size) + " processes" : "");
   if (a.repeat == 0) {
     Ticker ticker(what, config.ams_runs > 0 ? 0 : config.budget_steps, place.size, root);
-    search::EstimateHooks hooks = ticker.Hooks(&spread.processes);
+    ast::EstimateHooks hooks = ticker.Hooks(&spread.processes);
     const double elapsed_before = ck.elapsed_s;
     auto since_start = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
     // Rank 0 writes the checkpoint (every rank holds the same journal).
@@ -355,19 +355,19 @@ int EstimateCommand(const EstimateArgs& a) {
       hooks.journal = &ck.journal;
       if (root) {
         save(ck.complete);  // at once: the file is there (and writable) from the start
-        hooks.journaled = [&](const search::EstimateJournal&) {
+        hooks.journaled = [&](const ast::EstimateJournal&) {
           if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last_save).count() < a.checkpoint_s) return;
           save(false);
           last_save = std::chrono::steady_clock::now();
         };
       }
     }
-    const search::Estimate e = search::EstimateFailureProbability(factory, config, hooks);
+    const ast::Estimate e = ast::EstimateFailureProbability(factory, config, hooks);
     ticker.Stop();
     const double wall = since_start();
     if (!root) return 0;
     if (!ck_path.empty()) save(!e.interrupted);
-    nlohmann::json j = search::ToJson(e);
+    nlohmann::json j = ast::ToJson(e);
     j["system"] = label;
     j["seed"] = config.seed;
     j["reset_seed"] = config.reset_seed ? nlohmann::json(*config.reset_seed) : nlohmann::json(nullptr);
@@ -392,13 +392,13 @@ int EstimateCommand(const EstimateArgs& a) {
   const double reference = a.exact ? Walk1dExactOf(specs.front()) : NAN;
   std::vector<double> ps, steps, rel;
   int covered = 0, zero = 0;
-  search::EstimateHooks hooks;
+  ast::EstimateHooks hooks;
   hooks.processes = &spread.processes;
   hooks.cancel = &g_interrupted;
   int done = 0;
   for (int r = 0; r < a.repeat; ++r) {
     config.seed = a.seed + static_cast<std::uint64_t>(r);
-    const search::Estimate e = search::EstimateFailureProbability(factory, config, hooks);
+    const ast::Estimate e = ast::EstimateFailureProbability(factory, config, hooks);
     if (e.interrupted) break;  // the study is over the estimates finished
     ++done;
     ps.push_back(e.p);
@@ -464,12 +464,12 @@ int CompareCommand(const CompareConfigsArgs& a) {
   const MpiPlace place = MpiPlaceFromEnvironment();
   struct Row {
     std::string label;
-    search::Estimate e;
+    ast::Estimate e;
   };
   std::vector<Row> rows;
-  std::vector<search::SimulationFactories> factories;
+  std::vector<ast::SimulationFactories> factories;
   std::vector<std::string> layouts;
-  search::EstimateConfig config;
+  ast::EstimateConfig config;
   // Every configuration is read and checked before any estimate runs (and before any
   // communication: only rank 0 reports bad input).
   const bool good = InputChecked(place, [&] {
@@ -513,7 +513,7 @@ int CompareCommand(const CompareConfigsArgs& a) {
   for (std::size_t i = 0; i < factories.size() && !interrupted; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     Ticker ticker(rows[i].label + ", " + a.method, a.runs > 0 ? 0 : config.budget_steps, place.size, root);
-    rows[i].e = search::EstimateFailureProbability(factories[i], config, ticker.Hooks(&spread.processes));
+    rows[i].e = ast::EstimateFailureProbability(factories[i], config, ticker.Hooks(&spread.processes));
     ticker.Stop();
     interrupted = rows[i].e.interrupted;
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -541,7 +541,7 @@ int CompareCommand(const CompareConfigsArgs& a) {
   if (a.json) {
     nlohmann::json j = nlohmann::json::array();
     for (const auto& r : rows) {
-      nlohmann::json e = search::ToJson(r.e);
+      nlohmann::json e = ast::ToJson(r.e);
       e["configuration"] = r.label;
       e["layouts"] = layouts;
       j.push_back(e);

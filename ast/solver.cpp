@@ -18,7 +18,7 @@ void RegisterSolverConfig(sim::ConfigRegistry& r, SolverConfig& c, const std::st
   r.Add(k + "reward.alpha", &c.reward.alpha, 0, 1e12, "penalty of an episode that ends without a failure");
   r.Add(k + "reward.beta", &c.reward.beta, 0, 1e12, "penalty per unit of distance to failure at the end of a miss");
   r.Add(k + "reward.shaping", &c.reward.shaping, 0, 1e12, "weight of the shaping potential -distance (0: off)");
-  r.Add(k + "reward.gamma", &c.reward.gamma, 0, 1, "discount of the shaping potential");
+  r.Add(k + "reward.gamma", &c.reward.gamma, 0, 1, "discount of the shaping potential (below 1 it can change which failure is best)");
   r.Add(k + "mcts.k", &c.mcts.k, 1e-6, 1e6, "progressive widening: ceil(k N^alpha) children after N visits");
   r.Add(k + "mcts.alpha", &c.mcts.alpha, 0, 1, "progressive widening exponent");
   r.Add(k + "mcts.c", &c.mcts.c, 0, 1e12, "UCB1 exploration constant (reward units)");

@@ -69,7 +69,7 @@ class Walk1d final : public Simulation {
 // P(|x_t| >= threshold for some t <= horizon) for walk1d, x_0 = start, steps N(0, sigma^2), by
 // propagating the density of the walk not yet absorbed on a grid of `cells_per_sigma` cells per
 // sigma (midpoint-rule convolution). Independent of the simulator: the exact reference the
-// failure-probability estimators (search/estimate.h) are checked against.
+// failure-probability estimators (ast/estimate.h) are checked against.
 double Walk1dExactFailureProbability(double start, double threshold, int horizon, double sigma, int cells_per_sigma = 200);
 
 }  // namespace mldm::ast

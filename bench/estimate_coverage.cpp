@@ -18,14 +18,14 @@
 
 #include "ast/exact_systems.h"
 #include "ast/walk1d.h"
-#include "search/estimate.h"
+#include "ast/estimate.h"
 #include "sim/stats.h"
 
 namespace {
 
-using mldm::search::Estimate;
-using mldm::search::EstimateConfig;
-using mldm::search::SimulationFactory;
+using mldm::ast::Estimate;
+using mldm::ast::EstimateConfig;
+using mldm::ast::SimulationFactory;
 
 struct Case {
   std::string system;
@@ -90,7 +90,7 @@ int main(int argc, char** argv) {
       config.ams_runs = c.runs;
       config.threads = threads;
       config.seed = 1000 + static_cast<std::uint64_t>(r);
-      const Estimate e = mldm::search::EstimateFailureProbability(c.factory, config);
+      const Estimate e = mldm::ast::EstimateFailureProbability(c.factory, config);
       sum += e.p;
       se2 += (e.p - c.exact) * (e.p - c.exact);
       rel += std::isfinite(e.rel_error) ? e.rel_error : 0.0;

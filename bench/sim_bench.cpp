@@ -1,5 +1,6 @@
 // Micro-benchmarks of the simulator (docs/PERFORMANCE.md lists the figures and commands).
 #include <benchmark/benchmark.h>
+#include <nlohmann/json.hpp>
 
 #include <map>
 #include <memory>
@@ -9,6 +10,7 @@
 
 #include "planner/controller.h"
 #include "sim/episode.h"
+#include "sim/input.h"
 #include "sim/world.h"
 
 namespace {
@@ -110,5 +112,22 @@ void BM_BuildWorld(benchmark::State& state) {
 BENCHMARK(BM_BuildWorld)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+// One episode-log line (a trajectory sample, as ReadEpisodeLog parses a line at a time) through
+// sim::ParseJsonText, which checks the nesting depth with a callback on every value, against
+// nlohmann's parser alone: what the depth limit costs (docs/RELIABILITY.md, "Limits").
+const std::string kLogLine =
+    R"({"type":"sample","t":12.5,"x":3.25,"y":-1.75,"theta":0.7853981633974483,"ex":3.2611,"ey":-1.7402,)"
+    R"("etheta":0.7791,"v":0.48,"covered_m2":142.0625})";
+
+void BM_ParseLogLineChecked(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(mldm::sim::ParseJsonText(kLogLine, "bench"));
+}
+BENCHMARK(BM_ParseLogLineChecked);
+
+void BM_ParseLogLineUnchecked(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(nlohmann::json::parse(kLogLine));
+}
+BENCHMARK(BM_ParseLogLineUnchecked);
 
 BENCHMARK_MAIN();

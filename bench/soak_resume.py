@@ -34,15 +34,15 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 WORK = {
     ("search", "walk1d"): ["search", "--system", "walk1d", "--set", "threshold=8", "--set", "horizon=20", "--iterations",
                            "6000000", "--tree-iterations", "10000", "--seed", "7"],
-    ("search", "robot"): ["search", "--scenario", "maze:3", "--planner", "mldm", "--iterations", "120", "--tree-iterations",
+    ("search", "robot"): ["search", "--scenario", "maze:3", "--planner", "mldm", "--iterations", "480", "--tree-iterations",
                           "3", "--seed", "3", "--set", "stress.horizon_s=30", "--set", "stress.stuck_window_s=3"],
     ("estimate", "walk1d"): ["estimate", "--system", "walk1d", "--set", "threshold=14", "--set", "horizon=40", "--method",
                              "ams", "--particles", "200", "--budget", "60000000", "--seed", "3"],
-    ("estimate", "robot"): ["estimate", "--scenario", "maze:3", "--planner", "mldm", "--method", "mc", "--budget", "60000",
+    ("estimate", "robot"): ["estimate", "--scenario", "maze:3", "--planner", "mldm", "--method", "mc", "--budget", "200000",
                             "--set", "stress.horizon_s=30", "--seed", "3"],
 }
 # Kill moments: uniform in [lo, hi] seconds after a session starts.
-DELAYS = {"walk1d": (0.3, 1.5), "robot": (2.0, 9.0)}
+DELAYS = {"walk1d": (0.3, 1.5), "robot": (1.5, 6.0)}
 
 
 def mpirun():

@@ -23,6 +23,8 @@ add_library(mldm_planner
 )
 add_library(mldm::planner ALIAS mldm_planner)
 target_link_libraries(mldm_planner PUBLIC mldm::sim PRIVATE NLopt::nlopt)
+# C++20 is in the public headers (std::span, defaulted operator==): a consumer gets it from the target.
+target_compile_features(mldm_planner PUBLIC cxx_std_20)
 set_target_properties(mldm_planner PROPERTIES EXPORT_NAME planner POSITION_INDEPENDENT_CODE ON)
 
 install(TARGETS mldm_planner EXPORT mldm_astTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -97,7 +97,7 @@ SystemSpec SpecFromJson(const sim::JsonNode& n) {
 
 }  // namespace
 
-nlohmann::json EstimateConfigToJson(const EstimateConfig& c) {
+nlohmann::json EstimateConfigToJson(const ast::EstimateConfig& c) {
   return {{"method", c.method},
           {"budget_steps", c.budget_steps},
           {"seed", ast::SeedText(c.seed)},
@@ -118,13 +118,13 @@ nlohmann::json EstimateConfigToJson(const EstimateConfig& c) {
           {"ams_max_iterations", c.ams_max_iterations}};
 }
 
-EstimateConfig EstimateConfigFromJson(const nlohmann::json& doc, const std::string& file, const std::string& path) {
+ast::EstimateConfig EstimateConfigFromJson(const nlohmann::json& doc, const std::string& file, const std::string& path) {
   const sim::JsonNode n(doc, file, path);
   n.RequireObject();
   n.AllowOnly({"method", "budget_steps", "seed", "reset_seed", "max_steps", "level", "ce_population", "ce_elite", "ce_iterations",
                "ce_budget_share", "mixture", "defensive", "min_stddev", "ams_particles", "ams_runs", "ams_bootstrap",
                "ams_snapshot_every", "ams_max_iterations"});
-  EstimateConfig c;
+  ast::EstimateConfig c;
   auto integer = [&](const char* key, std::int64_t lo, std::int64_t hi) { return n.At(key).Integer(lo, hi); };
   c.method = n.At("method").String();
   c.budget_steps = integer("budget_steps", 1, 100000000000LL);
@@ -230,7 +230,7 @@ EstimateCheckpoint ReadEstimateCheckpoint(const std::string& path) {
     }
     n.AllowOnly({"stage", "first", "records"});
     const std::int64_t k = n.At("stage").Integer(0, static_cast<std::int64_t>(c.journal.stages.size()) - 1);
-    EstimateJournal::Stage& st = c.journal.stages[static_cast<std::size_t>(k)];
+    ast::EstimateJournal::Stage& st = c.journal.stages[static_cast<std::size_t>(k)];
     const std::int64_t at = st.first + static_cast<std::int64_t>(st.records.size());
     if (n.At("first").Integer(0, INT64_MAX) != at)
       n.At("first").Fail("expected " + std::to_string(at) + ": the stage's records continue where its last line ended");

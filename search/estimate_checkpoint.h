@@ -1,6 +1,6 @@
 // An estimate's checkpoint (docs/FORMATS.md, "Estimate checkpoint"): what the estimate is over
 // (its systems, as case files keep them), its configuration, and the journal of every episode
-// or splitting run it has finished (search/estimate.h, EstimateJournal). `mldm-ast estimate
+// or splitting run it has finished (ast/estimate.h, EstimateJournal). `mldm-ast estimate
 // --checkpoint FILE` writes it as it goes; `--resume FILE` continues it, and ends with the
 // estimate an uninterrupted run gives, bit for bit.
 //
@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "search/estimate.h"
+#include "ast/estimate.h"
 #include "search/system_factory.h"
 
 namespace mldm::search {
@@ -24,16 +24,16 @@ struct EstimateCheckpoint {
   std::vector<SystemSpec> systems;  // one per layout
   std::string label;                // "cave, mldm", as the output names it
   std::vector<std::string> layouts; // the layouts' scenario names (empty: one system)
-  EstimateConfig config;            // threads are not kept: each session chooses its own
+  ast::EstimateConfig config;            // threads are not kept: each session chooses its own
   bool exact = false;               // walk1d: compare with the exact probability
   bool complete = false;            // the estimate ran to its end (not interrupted)
   double elapsed_s = 0.0;           // wall-clock seconds of every session so far
-  EstimateJournal journal;
+  ast::EstimateJournal journal;
 };
 
-nlohmann::json EstimateConfigToJson(const EstimateConfig& c);
+nlohmann::json EstimateConfigToJson(const ast::EstimateConfig& c);
 // Every field required; bad values are sim::InputErrors naming `file` and the field.
-EstimateConfig EstimateConfigFromJson(const nlohmann::json& doc, const std::string& file, const std::string& path);
+ast::EstimateConfig EstimateConfigFromJson(const nlohmann::json& doc, const std::string& file, const std::string& path);
 
 void WriteEstimateCheckpoint(const std::string& path, const EstimateCheckpoint& c);  // atomic
 // Checks every field (the systems by reading what they describe); a record is checked when the

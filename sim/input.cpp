@@ -170,14 +170,30 @@ nlohmann::json ParseJsonText(const std::string& text, const std::string& origin)
   if (static_cast<std::int64_t>(text.size()) > kMaxJsonFileBytes)
     throw InputError(origin, "", std::to_string(text.size()) + " bytes",
                      "larger than the limit of " + std::to_string(kMaxJsonFileBytes) + " bytes");
-  // The depth is checked as the parser goes, before it recurses any deeper.
-  const nlohmann::json::parser_callback_t depth_limit = [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
-    if (depth > kMaxJsonDepth)
-      throw InputError(origin, "", "", "nested deeper than the limit of " + std::to_string(kMaxJsonDepth) + " levels");
-    return true;
-  };
+  // The depth is checked before parsing, by a scan of the brackets outside strings (a quarter of
+  // the cost of a parser callback on every value, bench BM_ParseLogLine*). Up to the point where
+  // the parser would find the text malformed, the scan sees the strings the parser sees, so its
+  // depth is never below the parser's.
+  {
+    int depth = 0;
+    bool in_string = false;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+      const char c = text[i];
+      if (in_string) {
+        if (c == '\\') ++i;
+        else if (c == '"') in_string = false;
+      } else if (c == '"') {
+        in_string = true;
+      } else if (c == '[' || c == '{') {
+        if (++depth > kMaxJsonDepth)
+          throw InputError(origin, "", "", "nested deeper than the limit of " + std::to_string(kMaxJsonDepth) + " levels");
+      } else if (c == ']' || c == '}') {
+        --depth;
+      }
+    }
+  }
   try {
-    return nlohmann::json::parse(text, depth_limit);
+    return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     std::string what = e.what();
     // nlohmann's message: "[json.exception.parse_error.101] parse error at line 1, column 2: ..."
@@ -192,14 +208,15 @@ nlohmann::json ParseJsonText(const std::string& text, const std::string& origin)
   }
 }
 
-void RequireFileAtMost(const std::string& path, std::int64_t max_bytes) {
+void RequireFileAtMost(const std::string& path, std::int64_t max_bytes, const std::string& what) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "", "no such file");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path, "", "", what.empty() ? "no such file" : what + " not found (or not a regular file)");
   const auto bytes = std::filesystem::file_size(path, ec);
-  if (ec) throw InputError(path, "", "", "cannot read its size: " + ec.message());
+  if (ec) throw InputError(path, "", "", (what.empty() ? "cannot read its size: " : "cannot read the " + what + ": ") + ec.message());
   if (static_cast<std::int64_t>(bytes) > max_bytes)
     throw InputError(path, "", std::to_string(bytes) + " bytes",
-                     "larger than the limit of " + std::to_string(max_bytes) + " bytes");
+                     (what.empty() ? "" : what + " ") + "larger than the limit of " + std::to_string(max_bytes) + " bytes");
 }
 
 void RequireGridCells(double width_m, double height_m, double resolution_m, const std::string& file,

@@ -88,8 +88,9 @@ inline constexpr int kMaxJsonDepth = 128;
 // error is an InputError.
 nlohmann::json ReadJsonFile(const std::string& path);
 nlohmann::json ParseJsonText(const std::string& text, const std::string& origin);
-// An InputError unless the regular file at `path` exists and holds at most `max_bytes`.
-void RequireFileAtMost(const std::string& path, std::int64_t max_bytes);
+// An InputError unless the regular file at `path` exists and holds at most `max_bytes`; `what`
+// names the file in the message ("image not found", "image larger than ..."), if given.
+void RequireFileAtMost(const std::string& path, std::int64_t max_bytes, const std::string& what = "");
 
 // The most cells a grid over the world may have (the coverage grid, the terrain field and its
 // belief, the robot map): 25 million, 5000 x 5000, as for occupancy maps (sim/occupancy.h).

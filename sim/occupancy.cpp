@@ -21,12 +21,7 @@ namespace mldm::sim {
 namespace {
 
 std::string ReadWholeFile(const std::string& path, std::int64_t max_bytes, const std::string& what) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "", what + " not found (or not a regular file)");
-  const auto size = static_cast<std::int64_t>(std::filesystem::file_size(path, ec));
-  if (ec) throw InputError(path, "", "", "cannot read the " + what);
-  if (size > max_bytes)
-    throw InputError(path, "", std::to_string(size) + " bytes", what + " larger than the limit of " + std::to_string(max_bytes) + " bytes");
+  RequireFileAtMost(path, max_bytes, what);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "", "cannot open the " + what);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -30,10 +30,10 @@ add_executable(mldm_tests
   ast/solver_test.cpp
   ast/trace_test.cpp
   ast/walk1d_test.cpp
+  ast/estimate_test.cpp
   search/campaign_test.cpp
   search/case_test.cpp
   search/regression_test.cpp
-  search/estimate_test.cpp
   search/estimate_checkpoint_test.cpp
   search/robot_system_test.cpp
 )
@@ -42,6 +42,8 @@ target_compile_definitions(mldm_tests PRIVATE MLDM_SOURCE_DIR="${PROJECT_SOURCE_
 # A hang (processes waiting on each other, say) fails in 5 minutes rather than ctest's 25.
 gtest_discover_tests(mldm_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+add_test(NAME build.determinism_flags COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/build/determinism_flags.py
+         ${CMAKE_BINARY_DIR}/compile_commands.json ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.disk_full COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/disk_full_test.sh $<TARGET_FILE:mldm-ast>)
 set_tests_properties(cli.disk_full PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME cli.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})

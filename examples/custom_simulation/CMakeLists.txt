@@ -5,8 +5,8 @@
 cmake_minimum_required(VERSION 3.25)
 project(custom_simulation LANGUAGES CXX)
 
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
+# No C++ standard is set here: the imported targets carry the one they need (C++20), so a
+# project whose default is older still compiles the headers (install.custom_simulation checks it).
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()

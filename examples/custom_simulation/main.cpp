@@ -1,13 +1,15 @@
 // A user's own system under AST: adaptive cruise control behind a lead car whose braking and
 // the gap sensor's noise are the disturbances. Runs every solver; exits non-zero unless MCTS
 // and the cross-entropy method find a collision that replays. Random search is not expected
-// to: at this budget the collision is too rare to stumble on, which is why AST exists.
+// to: at this budget the collision is too rare to stumble on, which is why AST exists. Then
+// estimates the probability of a collision. It links mldm::ast alone: no robot, no Box2D.
 // Arguments key=value set solver parameters (e.g. mcts.c=500, budget.sim_steps=50000).
 #include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <memory>
 
+#include "ast/estimate.h"
 #include "ast/solver.h"
 #include "ast/trace.h"
 #include "sim/config.h"
@@ -100,6 +102,18 @@ int main(int argc, char** argv) try {
                 replays ? "" : " (DOES NOT REPLAY)");
     if (!replays) ++failed_checks;
   }
+  // The probability of a collision under the nominal disturbances, by importance sampling
+  // (a proposal fitted by the cross-entropy method), with a 95% interval: from mldm::ast alone,
+  // like the search above. (Splitting needs a distance that separates the episodes from their
+  // start; here every episode begins at its closest gap, 10 m, and its runs die out.)
+  ast::EstimateConfig estimate;
+  estimate.method = "is";
+  estimate.budget_steps = 2000000;
+  const ast::Estimate e = ast::EstimateFailureProbability([] { return std::make_unique<CruiseControl>(); }, estimate);
+  std::printf("is      %8lld steps  P(collision) = %.3g, 95%% interval [%.3g, %.3g]\n", static_cast<long long>(e.sim_steps), e.p,
+              e.ci_low, e.ci_high);
+  for (const std::string& w : e.warnings) std::printf("  warning: %s\n", w.c_str());
+  if (!(e.ci_low <= e.p && e.p <= e.ci_high && e.p > 0.0)) ++failed_checks;
   return failed_checks == 0 ? 0 : 1;
 } catch (const std::exception& e) {
   std::fprintf(stderr, "custom_simulation: %s\n", e.what());

@@ -15,14 +15,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         spec.configuration["horizon"].get<std::int64_t>() > 100 ||
         c.config.ams_particles > 50 || c.config.ams_runs > 20 || c.config.ce_population > 200 || c.config.ams_bootstrap > 4000)
       return;
-    search::SimulationFactories systems;
+    ast::SimulationFactories systems;
     for (const auto& s : c.systems) {
       auto f = std::make_shared<const search::SystemFactory>(s, path);
       systems.push_back([f]() -> std::unique_ptr<ast::Simulation> { return f->Make(); });
     }
     c.config.threads = 1;
-    search::EstimateHooks hooks;
+    ast::EstimateHooks hooks;
     hooks.journal = &c.journal;
-    search::EstimateFailureProbability(systems, c.config, hooks);
+    ast::EstimateFailureProbability(systems, c.config, hooks);
   });
 }

@@ -16,6 +16,13 @@
 namespace mldm::search {
 namespace {
 
+using ast::Estimate;
+using ast::EstimateConfig;
+using ast::EstimateFailureProbability;
+using ast::EstimateHooks;
+using ast::EstimateJournal;
+using ast::SimulationFactory;
+
 class EstimateCheckpointTest : public ::testing::Test {
  protected:
   void SetUp() override {

@@ -50,8 +50,13 @@ nlohmann::json Room(double size_m) {
 }
 
 TEST(Limits, JsonNestedTooDeepIsRejectedBeforeTheParserRecurses) {
-  const std::string ok = std::string(sim::kMaxJsonDepth - 1, '[') + std::string(sim::kMaxJsonDepth - 1, ']');
+  const std::string ok = std::string(sim::kMaxJsonDepth, '[') + std::string(sim::kMaxJsonDepth, ']');
   EXPECT_NO_THROW(sim::ParseJsonText(ok, "ok.json"));
+  const std::string one_more = "{\"a\":" + ok + "}";
+  EXPECT_THAT(InputErrorOf([&] { sim::ParseJsonText(one_more, "more.json"); }), HasSubstr("nested deeper"));
+  // Brackets inside strings are text, escaped quotes included.
+  const std::string brackets = std::string(1000, '[');
+  EXPECT_EQ(sim::ParseJsonText("[\"" + brackets + "\", \"\\\"" + brackets + "\"]", "s.json").at(1).get<std::string>(), "\"" + brackets);
   // A million levels would overflow the stack of a recursive parser.
   const std::string deep = std::string(1000000, '[') + std::string(1000000, ']');
   const std::string m = InputErrorOf([&] { sim::ParseJsonText(deep, "deep.json"); });

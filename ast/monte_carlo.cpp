@@ -3,10 +3,10 @@
 #include <cmath>
 #include <limits>
 
-#include "search/estimation.h"
+#include "ast/estimation.h"
 #include "sim/rng.h"
 
-namespace mldm::search::estimation {
+namespace mldm::ast::estimation {
 
 Estimate MonteCarlo(Workers& workers, Runner& runner, const EstimateConfig& c, const std::vector<ast::Disturbance>& nominal,
                     const std::vector<std::string>& kinds) {
@@ -47,4 +47,4 @@ Estimate MonteCarlo(Workers& workers, Runner& runner, const EstimateConfig& c, c
   return e;
 }
 
-}  // namespace mldm::search::estimation
+}  // namespace mldm::ast::estimation

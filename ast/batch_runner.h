@@ -1,4 +1,4 @@
-// How the estimators run their work (search/estimate.h): batches of indexed episodes or
+// How the estimators run their work (ast/estimate.h): batches of indexed episodes or
 // splitting runs on this process's TBB threads, each worker with its own simulations (one per
 // system, each episode reset or restored to its start), and, with Processes (MPI ranks), each
 // batch spread over the processes, whose results travel as bytes (a wire format of their own:
@@ -19,11 +19,11 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include "search/estimate.h"
+#include "ast/estimate.h"
 #include "sim/input.h"
 #include "sim/rng.h"
 
-namespace mldm::search::estimation {
+namespace mldm::ast::estimation {
 
 // Where an episode, or a splitting particle, starts: the system (layout) it runs in and the
 // seed it is reset with.
@@ -296,4 +296,4 @@ class Runner {
   int stage_ = -1;
 };
 
-}  // namespace mldm::search::estimation
+}  // namespace mldm::ast::estimation

@@ -6,11 +6,11 @@
 #include <limits>
 #include <numeric>
 
-#include "search/estimation.h"
+#include "ast/estimation.h"
 #include "sim/rng.h"
 #include "sim/stats.h"
 
-namespace mldm::search::estimation {
+namespace mldm::ast::estimation {
 
 Estimate ImportanceSampling(Workers& workers, Runner& runner, const EstimateConfig& c,
                             const std::vector<ast::Disturbance>& nominal, const std::vector<std::string>& kinds) {
@@ -132,4 +132,4 @@ Estimate ImportanceSampling(Workers& workers, Runner& runner, const EstimateConf
   return e;
 }
 
-}  // namespace mldm::search::estimation
+}  // namespace mldm::ast::estimation

@@ -19,7 +19,7 @@
 
 #include "ast/simulation.h"
 
-namespace mldm::search {
+namespace mldm::ast {
 
 // Builds a fresh, identical simulation (one per worker thread).
 using SimulationFactory = std::function<std::unique_ptr<ast::Simulation>()>;
@@ -178,4 +178,4 @@ struct BinomialInterval {
 };
 BinomialInterval ClopperPearson(std::int64_t k, std::int64_t n, double level = 0.95);
 
-}  // namespace mldm::search
+}  // namespace mldm::ast

@@ -1,4 +1,4 @@
-// What the estimators (search/estimate.h) share: the episodes they run and their wire format,
+// What the estimators (ast/estimate.h) share: the episodes they run and their wire format,
 // the proposal mixture of importance sampling, the estimate's common ending, and each
 // estimator's entry point (monte_carlo.cpp, importance_sampling.cpp with cross_entropy.cpp,
 // splitting.cpp). Internal to the estimators: namespace estimation.
@@ -11,10 +11,10 @@
 #include <vector>
 
 #include "ast/disturbance.h"
-#include "search/batch_runner.h"
-#include "search/estimate.h"
+#include "ast/batch_runner.h"
+#include "ast/estimate.h"
 
-namespace mldm::search::estimation {
+namespace mldm::ast::estimation {
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -118,4 +118,4 @@ std::vector<int> ClusterElite(const std::vector<const Episode*>& elite, int k);
 Mixture FitMixture(const std::vector<const Episode*>& elite, const std::vector<int>& label, int groups,
                    const std::vector<ast::Disturbance>& nominal, double min_stddev);
 
-}  // namespace mldm::search::estimation
+}  // namespace mldm::ast::estimation

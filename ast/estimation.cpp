@@ -1,4 +1,4 @@
-#include "search/estimation.h"
+#include "ast/estimation.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include "sim/rng.h"
 
-namespace mldm::search::estimation {
+namespace mldm::ast::estimation {
 
 void EncodeMixture(Bytes& b, const Mixture& m) {
   b.Put(m.weight);
@@ -200,4 +200,4 @@ Estimate NoEstimate(Estimate e, const std::vector<std::string>& kinds, const Run
   return e;
 }
 
-}  // namespace mldm::search::estimation
+}  // namespace mldm::ast::estimation

@@ -1,4 +1,4 @@
-#include "search/estimate.h"
+#include "ast/estimate.h"
 
 #include <cmath>
 #include <memory>
@@ -6,11 +6,11 @@
 
 #include <tbb/task_arena.h>
 
-#include "search/estimation.h"
+#include "ast/estimation.h"
 #include "sim/input.h"
 #include "sim/stats.h"
 
-namespace mldm::search {
+namespace mldm::ast {
 
 void EstimateConfig::Validate() const {
   auto bad = [](const std::string& field, const std::string& value, const std::string& why) {
@@ -106,4 +106,4 @@ nlohmann::json ToJson(const Estimate& e) {
   return j;
 }
 
-}  // namespace mldm::search
+}  // namespace mldm::ast

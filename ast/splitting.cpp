@@ -13,11 +13,11 @@
 #include <utility>
 #include <vector>
 
-#include "search/estimation.h"
+#include "ast/estimation.h"
 #include "sim/rng.h"
 #include "sim/stats.h"
 
-namespace mldm::search::estimation {
+namespace mldm::ast::estimation {
 
 namespace {
 
@@ -392,4 +392,4 @@ Estimate Splitting(Workers& workers, Runner& runner, const EstimateConfig& c, co
   return e;
 }
 
-}  // namespace mldm::search::estimation
+}  // namespace mldm::ast::estimation

@@ -1,7 +1,7 @@
-// The failure-probability estimators (search/estimate.h): interval formulas against known
+// The failure-probability estimators (ast/estimate.h): interval formulas against known
 // values, importance weights on a Gaussian tail, splitting and the others on walk1d against
 // the exact answer within tolerances from their own variance estimates, and determinism.
-#include "search/estimate.h"
+#include "ast/estimate.h"
 
 #include <cmath>
 #include <condition_variable>
@@ -17,7 +17,7 @@
 #include "sim/rng.h"
 #include "sim/stats.h"
 
-namespace mldm::search {
+namespace mldm::ast {
 namespace {
 
 // One step: x ~ N(0, 1), a failure when x > 3. P = 1 - Phi(3) = 1.349898e-3.
@@ -708,4 +708,4 @@ TEST(EstimateJournal, ARecordThatDoesNotFitTheEstimateIsAnInputError) {
 }
 
 }  // namespace
-}  // namespace mldm::search
+}  // namespace mldm::ast

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "search/estimation.h"
+#include "ast/estimation.h"
 
-namespace mldm::search::estimation {
+namespace mldm::ast::estimation {
 
 // k-means of the elite episodes' per-step mean disturbances into at most k groups,
 // seeded by farthest points from the best episode (deterministic).
@@ -107,4 +107,4 @@ Mixture FitMixture(const std::vector<const Episode*>& elite, const std::vector<i
   return m;
 }
 
-}  // namespace mldm::search::estimation
+}  // namespace mldm::ast::estimation
