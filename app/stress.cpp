@@ -173,6 +173,7 @@ int Stress(const StressArgs& a) {
                             {"iterations", s.iterations},
                             {"sim_steps", s.sim_steps},
                             {"replay_steps", s.replay_steps},
+                            {"terminal_revisits", s.terminal_revisits},
                             {"stored_snapshots", s.stored_snapshots},
                             {"stored_snapshot_bytes", s.stored_snapshot_bytes},
                             {"tree_nodes", s.tree_nodes},

@@ -125,7 +125,10 @@ void Mcts::Iterate() {
   double leaf_return = 0.0;
   while (true) {
     const std::size_t n = path_.back();
-    if (nodes_[n].terminal) break;
+    if (nodes_[n].terminal) {
+      progress_.CountTerminalRevisit();  // no step: a unit of a step budget all the same
+      break;
+    }
     if (nodes_[n].depth >= config_.mcts.max_depth) {
       LoadState(n);
       leaf_return = Rollout(n);

@@ -8,8 +8,9 @@ Progress::Progress(const SolverConfig& config, const Simulation& sim)
 bool Progress::BudgetLeft() const {
   if (config_.monitor && !config_.monitor(stats_)) return false;
   const Budget& b = config_.budget;
-  if (b.iterations > 0 && stats_.iterations >= b.iterations) return false;
-  if (b.sim_steps > 0 && stats_.sim_steps >= b.sim_steps) return false;
+  const int iterations = b.IterationLimit();
+  if (iterations > 0 && stats_.iterations >= iterations) return false;
+  if (b.sim_steps > 0 && stats_.sim_steps + stats_.terminal_revisits >= b.sim_steps) return false;
   if (b.seconds > 0.0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count() >= b.seconds)
     return false;
   return true;

@@ -19,6 +19,8 @@ class Progress {
 
   bool BudgetLeft() const;
   void EndIteration() { ++stats_.iterations; }
+  // An iteration that ends at a terminal node without a step (Stats::terminal_revisits).
+  void CountTerminalRevisit() { ++stats_.terminal_revisits; }
 
   // One step that advances the search (counted in sim_steps), nominal or under `proposal`.
   StepResult Step(Simulation& sim, std::uint64_t action_seed, const Proposal* proposal = nullptr);

@@ -10,8 +10,10 @@
 namespace mldm::ast {
 
 void RegisterSolverConfig(sim::ConfigRegistry& r, SolverConfig& c, const std::string& k) {
-  r.Add(k + "budget.iterations", &c.budget.iterations, 0, 1000000000, "stop after this many iterations (episodes); 0: no limit");
-  r.Add(k + "budget.sim_steps", &c.budget.sim_steps, 0, 1000000000, "stop after this many simulator steps; 0: no limit");
+  r.Add(k + "budget.iterations", &c.budget.iterations, 0, 1000000000,
+        "stop after this many iterations (episodes); 0: no limit (all three budgets 0: 1000 iterations)");
+  r.Add(k + "budget.sim_steps", &c.budget.sim_steps, 0, 1000000000,
+        "stop after this many simulator steps (an iteration that steps nothing costs one); 0: no limit");
   r.Add(k + "budget.seconds", &c.budget.seconds, 0, 1e7, "stop after this wall-clock time (not repeatable); 0: no limit");
   r.Add(k + "top_k", &c.top_k, 1, 1000000, "failures kept, the most likely distinct ones");
   r.Add(k + "max_steps", &c.max_steps, 1, 1000000000, "an episode still running after this many steps ends as a miss");
@@ -42,8 +44,6 @@ void SolverConfig::Validate() const {
   sim::ConfigRegistry registry;
   RegisterSolverConfig(registry, copy, "");
   registry.Load(registry.ToJson(), "ast");
-  if (budget.iterations == 0 && budget.sim_steps == 0 && budget.seconds == 0.0)
-    throw sim::InputError("ast", "budget", "", "set at least one of iterations, sim_steps and seconds");
 }
 
 namespace {
@@ -90,6 +90,7 @@ nlohmann::json ToJson(const SolverResult& result) {
            {{"iterations", s.iterations},
             {"sim_steps", s.sim_steps},
             {"replay_steps", s.replay_steps},
+            {"terminal_revisits", s.terminal_revisits},
             {"failures_by_kind", s.failures_by_kind},
             {"best_over_time", best},
             {"tree_nodes", s.tree_nodes},

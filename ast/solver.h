@@ -22,10 +22,20 @@ namespace mldm::ast {
 // must be). Limits are checked between iterations, so the last iteration finishes. Iteration
 // and step budgets give bit-for-bit repeatable searches; a wall-clock budget does not (how
 // much gets done depends on the machine), though each iteration it does is repeatable.
+// What ends a search: the first of its limits reached. A limit of 0 is no limit; with all
+// three 0 (the default) the search runs kDefaultIterations iterations. So a budget of steps
+// alone, or of seconds alone, is exactly that. Every iteration costs at least one unit of a
+// step budget, so that no configuration runs for ever.
 struct Budget {
-  int iterations = 1000;  // an iteration is one episode (a rollout, for MCTS) for every solver
-  int sim_steps = 0;      // Simulation::Step calls that advance the search (not replays)
+  static constexpr int kDefaultIterations = 1000;
+  int iterations = 0;  // an iteration is one episode (a rollout, for MCTS) for every solver
+  // Simulation::Step calls that advance the search (not replays), plus one unit for each
+  // iteration that makes none (MCTS passing through a terminal node, Stats::terminal_revisits).
+  int sim_steps = 0;
   double seconds = 0.0;
+  bool Unset() const { return iterations == 0 && sim_steps == 0 && seconds == 0.0; }
+  // The iteration limit in force: `iterations`, or kDefaultIterations when no limit is set.
+  int IterationLimit() const { return Unset() ? kDefaultIterations : iterations; }
 };
 
 // MCTS with progressive widening over seed actions (docs/AST.md).
@@ -99,6 +109,9 @@ struct Stats {
   std::int64_t iterations = 0;
   std::int64_t sim_steps = 0;     // steps that advanced the search
   std::int64_t replay_steps = 0;  // steps that only rebuilt a state (MCTS beyond its snapshot cap)
+  // Iterations that stepped nothing (MCTS: a pass that ends at a terminal node); each costs one
+  // unit of a step budget.
+  std::int64_t terminal_revisits = 0;
   std::map<std::string, std::int64_t> failures_by_kind;  // episodes that ended in each event kind
   std::vector<BestPoint> best_over_time;  // the best failure log-likelihood, each time it improved
   std::int64_t tree_nodes = 0;        // MCTS: nodes in the tree (0 for the other solvers)

@@ -81,9 +81,10 @@ TEST_P(EverySolver, StopsAtTheFirstBudgetReached) {
   SolverConfig c = Config(1, 0);
   c.budget.sim_steps = 5000;
   const Stats s = Solve(c).stats;
-  // Checked between iterations: the last episode (at most 30 steps) finishes.
-  EXPECT_GE(s.sim_steps, 5000);
-  EXPECT_LT(s.sim_steps, 5000 + 30);
+  // Checked between iterations: the last episode (at most 30 steps) finishes. An MCTS descent
+  // that ends at a terminal node steps nothing and costs one unit.
+  EXPECT_GE(s.sim_steps + s.terminal_revisits, 5000);
+  EXPECT_LT(s.sim_steps + s.terminal_revisits, 5000 + 30);
   c.budget.iterations = 10;
   EXPECT_EQ(Solve(c).stats.iterations, 10);
   // A wall-clock budget ends too (how many iterations it allows is not repeatable).
@@ -158,9 +159,6 @@ TEST(SolverConfig, ParametersBySetAndValidation) {
   EXPECT_THROW(registry.Set("ast.mcts.alpha=2"), sim::InputError);
   EXPECT_THROW(registry.Set("ast.top_k=0"), sim::InputError);
   SolverConfig bad;
-  bad.budget = {0, 0, 0.0};
-  EXPECT_THROW(bad.Validate(), sim::InputError);
-  bad = SolverConfig{};
   bad.mcts.c = std::nan("");
   EXPECT_THROW(MakeSolver("mcts", bad), sim::InputError);
   try {
@@ -186,6 +184,35 @@ TEST(SolverConfig, DocsListEveryParameterWithItsDefault) {
   RegisterWalk1dParams(walk, w);
   EXPECT_NE(doc.str().find(walk.MarkdownTable()), std::string::npos)
       << "docs/AST.md: update the walk1d parameter table to\n" << walk.MarkdownTable();
+}
+
+
+// A budget that is only steps (or only seconds) is exactly that: no hidden iteration limit. And
+// every iteration costs a unit of it, so that MCTS revisiting a terminal node again and again
+// (one child a node with widening exponent 0: a single path, soon ended) still stops.
+TEST(Solvers, AStepBudgetAloneBoundsTheWork) {
+  SolverConfig c;
+  EXPECT_TRUE(c.budget.Unset());
+  EXPECT_EQ(c.budget.IterationLimit(), Budget::kDefaultIterations);
+  Walk1d w;
+  const SolverResult d = MakeSolver("random", c)->Solve(w);
+  EXPECT_EQ(d.stats.iterations, Budget::kDefaultIterations);
+  c.budget.sim_steps = 50000;  // far more than 1000 walks of 30 steps
+  EXPECT_EQ(c.budget.IterationLimit(), 0);
+  for (const std::string& name : SolverNames()) {
+    const SolverResult r = MakeSolver(name, c)->Solve(w);
+    EXPECT_GT(r.stats.iterations, Budget::kDefaultIterations) << name;
+    EXPECT_GE(r.stats.sim_steps + r.stats.terminal_revisits, 50000) << name;
+    EXPECT_LT(r.stats.sim_steps, 50000 + 100) << name;  // stopped within an episode of the budget
+  }
+  SolverConfig narrow;
+  narrow.budget.sim_steps = 5000;
+  narrow.mcts.alpha = 0.0;
+  narrow.mcts.k = 1.0;
+  const SolverResult m = MakeSolver("mcts", narrow)->Solve(w);
+  EXPECT_GT(m.stats.terminal_revisits, 0);
+  EXPECT_GE(m.stats.sim_steps + m.stats.terminal_revisits, 5000);
+  EXPECT_LT(m.stats.sim_steps + m.stats.terminal_revisits, 5000 + 100);
 }
 
 }  // namespace
