@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ast/simulation.h"
+#include "ast/solver.h"
 
 namespace mldm::ast {
 
@@ -37,7 +38,7 @@ struct EstimateConfig {
   // probability. Set: every episode starts from Reset(reset_seed), and p is conditional on it.
   std::optional<std::uint64_t> reset_seed;
   int threads = 0;               // 0: all cores; the result does not depend on it
-  int max_steps = 100000;        // an episode still running after this many steps counts as no failure
+  int max_steps = kDefaultMaxSteps;  // an episode still running after this many steps counts as no failure (ast/solver.h)
   double level = 0.95;           // interval level
   // Importance sampling: the cross-entropy fit.
   int ce_population = 200;       // episodes per cross-entropy iteration

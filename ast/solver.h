@@ -26,6 +26,10 @@ namespace mldm::ast {
 // three 0 (the default) the search runs kDefaultIterations iterations. So a budget of steps
 // alone, or of seconds alone, is exactly that. Every iteration costs at least one unit of a
 // step budget, so that no configuration runs for ever.
+// The longest episode, by default, for the solvers and the estimators alike: an episode still
+// running after this many steps ends as a miss (SolverConfig::max_steps, EstimateConfig::max_steps).
+inline constexpr int kDefaultMaxSteps = 100000;
+
 struct Budget {
   static constexpr int kDefaultIterations = 1000;
   int iterations = 0;  // an iteration is one episode (a rollout, for MCTS) for every solver
@@ -80,7 +84,7 @@ struct SolverConfig {
   std::uint64_t reset_seed = 1;  // passed to Simulation::Reset
   Budget budget;
   int top_k = 10;          // failures kept, by total log-likelihood
-  int max_steps = 10000;   // an episode still running after this many steps ends as a miss
+  int max_steps = kDefaultMaxSteps;  // an episode still running after this many steps ends as a miss
   RewardParams reward;
   MctsParams mcts;
   CemParams cem;

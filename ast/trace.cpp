@@ -61,7 +61,7 @@ std::uint64_t ParseSeedText(const std::string& text, const std::string& file, co
     if (text.size() > 18) fail("a hex seed has at most 16 digits");
     for (std::size_t i = 2; i < text.size(); ++i) {
       const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(text[i])));
-      int digit;
+      int digit = 0;
       if (c >= '0' && c <= '9') digit = c - '0';
       else if (c >= 'a' && c <= 'f') digit = c - 'a' + 10;
       else fail("expected a seed: decimal digits, or 0x and hex digits");
