@@ -14,7 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string path = fuzz::WriteScratch("map.yaml", yaml);
   return fuzz::Expect([&] {
     sim::ScenarioSpec spec = sim::LoadScenario(path);
-    // The world is built only when its coverage grid has at most a million cells. A larger one
+    // The world is built only when its coverage grid has at most 250 000 cells. A larger one
     // (up to the 25 million of the limit, tested in Limits) is bounded work, about a second in
     // a Release build, but tens of seconds under this build's instrumentation: each such input
     // would trip the 20 s time-out that is there to catch hangs, and slow the fuzzing a
@@ -22,7 +22,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const sim::SimParams params;
     const double cells = (spec.bounds_max.x - spec.bounds_min.x) * (spec.bounds_max.y - spec.bounds_min.y) /
                          (params.coverage.resolution_m * params.coverage.resolution_m);
-    if (cells > 1e6) return;
+    if (cells > 250000) return;
     const sim::World world(std::move(spec), params);
   });
 }

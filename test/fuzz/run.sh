@@ -13,7 +13,7 @@ seconds=$2
 runs=${3:-0}
 shift $(( $# >= 3 ? 3 : $# ))
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(scenario map config case checkpoint episode_log regression)
+[ ${#targets[@]} -eq 0 ] && targets=(scenario map config case checkpoint estimate_checkpoint episode_log regression)
 artifacts=${ARTIFACTS:-$build/artifacts}
 mkdir -p "$artifacts"
 work=$(mktemp -d)
