@@ -1,7 +1,8 @@
-// Freezes: the longest time the robot stood still, within radius_m of one spot, while its
-// planner still had frontiers on its map (the global IRM's). A planner that stands still for
-// more than a minute with work left has frozen (docs/PLANNER.md, "Robustness"); the
-// conformance test and evaluate look for it. Measured on the true pose, every tick.
+/// @file
+/// Freezes: the longest time the robot stood still, within radius_m of one spot, while its
+/// planner still had frontiers on its map (the global IRM's). A planner that stands still for
+/// more than a minute with work left has frozen (docs/PLANNER.md, "Robustness"); the
+/// conformance test and evaluate look for it. Measured on the true pose, every tick.
 #pragma once
 
 #include "planner/episode_runner.h"
@@ -23,8 +24,8 @@ class StillnessMonitor final : public TickObserver {
   const Planner& planner_;
   double radius_m_;
   bool started_ = false;
-  sim::Vec2 ref_;        // the spot of the current still stretch,
-  double since_s_ = 0;   // since then
+  sim::Vec2 ref_;        ///< the spot of the current still stretch,
+  double since_s_ = 0;   ///< since then
   double longest_s_ = 0.0, from_s_ = 0.0;
   sim::Vec2 at_;
 };

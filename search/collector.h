@@ -1,7 +1,8 @@
-// The campaign's watching layer: the system as a solver sees it, with every failure the
-// solver's episodes reach clustered as it happens (docs/SEARCH.md). A watching layer rather
-// than the solvers' own top k, because the clusters need every failure's place and planner
-// state, which only the system knows right after the failure's step.
+/// @file
+/// The campaign's watching layer: the system as a solver sees it, with every failure the
+/// solver's episodes reach clustered as it happens (docs/SEARCH.md). A watching layer rather
+/// than the solvers' own top k, because the clusters need every failure's place and planner
+/// state, which only the system knows right after the failure's step.
 #pragma once
 
 #include <cmath>
@@ -17,12 +18,12 @@
 
 namespace mldm::search {
 
-// The system as the solver sees it, watching every step: at each step into a failure it asks
-// the system where it happened and in which state, and clusters it, building the failure's
-// trace (the actions and per-step log-likelihoods since Reset, which it keeps in step with
-// Save and Restore) only when it would become its cluster's representative. Each failure the
-// solver counts is exactly one such step: the solvers end an episode at its failure, and MCTS
-// never steps again from a terminal node, so every failure is seen once.
+/// The system as the solver sees it, watching every step: at each step into a failure it asks
+/// the system where it happened and in which state, and clusters it, building the failure's
+/// trace (the actions and per-step log-likelihoods since Reset, which it keeps in step with
+/// Save and Restore) only when it would become its cluster's representative. Each failure the
+/// solver counts is exactly one such step: the solvers end an episode at its failure, and MCTS
+/// never steps again from a terminal node, so every failure is seen once.
 class Collector final : public ast::Simulation {
  public:
   Collector(System& system, double cell, std::int64_t tree)
@@ -85,7 +86,7 @@ class Collector final : public ast::Simulation {
     }
   };
 
-  // Keeps the step in the trace being built; at a failure, clusters it.
+  /// Keeps the step in the trace being built; at a failure, clusters it.
   void After(std::uint64_t action, const ast::StepResult& r, const ast::Proposal* proposal);
 
   System& system_;

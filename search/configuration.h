@@ -1,5 +1,6 @@
-// The whole configuration of a run: simulator and planner parameters, from their defaults, a
-// configuration file (mldm-ast/config@1, docs/CONFIG.md), then --set overrides.
+/// @file
+/// The whole configuration of a run: simulator and planner parameters, from their defaults, a
+/// configuration file (mldm-ast/config@1, docs/CONFIG.md), then --set overrides.
 #pragma once
 
 #include <string>
@@ -15,8 +16,8 @@ namespace mldm {
 
 inline constexpr const char* kConfigFormat = "mldm-ast/config@1";
 
-// A configuration file's parameters (nested by dotted keys), its format checked and removed:
-// an InputError naming the file and "format" otherwise.
+/// A configuration file's parameters (nested by dotted keys), its format checked and removed:
+/// an InputError naming the file and "format" otherwise.
 inline nlohmann::json ReadConfigFile(const std::string& file) {
   nlohmann::json doc = sim::ReadJsonFile(file);
   const sim::JsonNode root(doc, file);
@@ -28,8 +29,8 @@ inline nlohmann::json ReadConfigFile(const std::string& file) {
   return doc;
 }
 
-// The whole configuration: simulator, planner, disturbance-model and stress parameters, from
-// defaults, a file, then --set.
+/// The whole configuration: simulator, planner, disturbance-model and stress parameters, from
+/// defaults, a file, then --set.
 struct Configuration {
   search::RobotSystemConfig robot;
   sim::SimParams& sim = robot.sim;

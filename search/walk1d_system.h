@@ -1,6 +1,7 @@
-// walk1d (ast/walk1d.h) as a search::System: the classic random walk with a trajectory
-// fingerprint and its crossing's step and value, so that stress, case files and replay treat
-// it exactly as they treat the robot.
+/// @file
+/// walk1d (ast/walk1d.h) as a search::System: the classic random walk with a trajectory
+/// fingerprint and its crossing's step and value, so that stress, case files and replay treat
+/// it exactly as they treat the robot.
 #pragma once
 
 #include <cstdint>
@@ -16,7 +17,7 @@ namespace mldm::search {
 
 class Walk1dSystem final : public System {
  public:
-  // Validates `params` (sim::InputError, file "walk1d").
+  /// Validates `params` (sim::InputError, file "walk1d").
   explicit Walk1dSystem(const ast::Walk1dParams& params = {});
 
   std::string Kind() const override { return "walk1d"; }
@@ -32,11 +33,11 @@ class Walk1dSystem final : public System {
   double Distance() const override { return walk_.Distance(); }
   std::shared_ptr<const ast::SimState> Save() const override;
   void Restore(const ast::SimState& state) override;
-  // A hash of the start and of the walk's value after every step, bit for bit.
+  /// A hash of the start and of the walk's value after every step, bit for bit.
   std::uint64_t TrajectoryFingerprint() const override { return fingerprint_; }
-  // time_s: the step (1-based) at which |x| reached the threshold; x: the walk's value then.
+  /// time_s: the step (1-based) at which |x| reached the threshold; x: the walk's value then.
   EventInfo Event() const override { return event_; }
-  // "up" when the walk is at or above 0 (it crossed +threshold), "down" below.
+  /// "up" when the walk is at or above 0 (it crossed +threshold), "down" below.
   std::string FailureState() const override { return walk_.x() >= 0.0 ? "up" : "down"; }
 
   const ast::Walk1dParams& params() const { return params_; }

@@ -1,6 +1,7 @@
-// Charts for reports, drawn with cairo to PNG or SVG: lines with optional shaded bands (a
-// mean with its interval over time, say) and bars with error bars. Axes are linear, or
-// logarithmic in x.
+/// @file
+/// Charts for reports, drawn with cairo to PNG or SVG: lines with optional shaded bands (a
+/// mean with its interval over time, say) and bars with error bars. Axes are linear, or
+/// logarithmic in x.
 #pragma once
 
 #include <string>
@@ -11,7 +12,7 @@ namespace mldm::sim {
 struct ChartSeries {
   std::string name;
   std::vector<double> x, y;
-  std::vector<double> lo, hi;  // optional band around y (same length as y), e.g. a 95% interval
+  std::vector<double> lo, hi;  ///< optional band around y (same length as y), e.g. a 95% interval
 };
 
 struct LineChart {
@@ -23,7 +24,7 @@ struct LineChart {
 
 struct Bar {
   std::string label;
-  double value = 0.0, lo = 0.0, hi = 0.0;  // lo == hi == value: no error bar
+  double value = 0.0, lo = 0.0, hi = 0.0;  ///< lo == hi == value: no error bar
 };
 
 struct BarChart {
@@ -33,8 +34,8 @@ struct BarChart {
   int width_px = 900, height_px = 560;
 };
 
-// The format follows the extension of `out_path` (.png or .svg); written atomically. Bad paths
-// raise InputError.
+/// The format follows the extension of `out_path` (.png or .svg); written atomically. Bad paths
+/// raise InputError.
 void WriteChart(const LineChart& chart, const std::string& out_path);
 void WriteChart(const BarChart& chart, const std::string& out_path);
 

@@ -1,5 +1,6 @@
-// Deterministic fast approximations used on hot paths (our own code, so every platform
-// computes the same bits).
+/// @file
+/// Deterministic fast approximations used on hot paths (our own code, so every platform
+/// computes the same bits).
 #pragma once
 
 #include <cmath>
@@ -7,8 +8,8 @@
 
 namespace mldm::sim {
 
-// atan2 with absolute error below 1e-5 rad: octant reduction and an odd minimax polynomial
-// for atan on [0, 1]. Used to find which LiDAR beam covers a cell (beams are 1e-2 rad apart).
+/// atan2 with absolute error below 1e-5 rad: octant reduction and an odd minimax polynomial
+/// for atan on [0, 1]. Used to find which LiDAR beam covers a cell (beams are 1e-2 rad apart).
 inline double FastAtan2(double y, double x) {
   const double ax = std::fabs(x), ay = std::fabs(y);
   const double mx = ax > ay ? ax : ay, mn = ax > ay ? ay : ax;

@@ -1,7 +1,8 @@
-// What the world generators share (sim/scenario.h's GenerateSubway, GenerateMaze and
-// GenerateCave, in generate_subway.cpp, generate_maze.cpp and generate_cave.cpp): random sizes
-// and shuffles, polygons, disjoint sets for spanning trees, the family parameters with their
-// defaults, and the wall grid of the subway and the maze. Internal: namespace generators.
+/// @file
+/// What the world generators share (sim/scenario.h's GenerateSubway, GenerateMaze and
+/// GenerateCave, in generate_subway.cpp, generate_maze.cpp and generate_cave.cpp): random sizes
+/// and shuffles, polygons, disjoint sets for spanning trees, the family parameters with their
+/// defaults, and the wall grid of the subway and the maze. Internal: namespace generators.
 #pragma once
 
 #include <algorithm>
@@ -21,7 +22,7 @@
 
 namespace mldm::sim::generators {
 
-// n sizes drawn uniformly from [lo, hi): the column widths and row heights of a grid world.
+/// n sizes drawn uniformly from [lo, hi): the column widths and row heights of a grid world.
 inline std::vector<double> UniformSizes(Rng& rng, int n, double lo, double hi) {
   std::vector<double> sizes(static_cast<std::size_t>(n));
   for (double& v : sizes) v = rng.Uniform(lo, hi);
@@ -30,14 +31,14 @@ inline std::vector<double> UniformSizes(Rng& rng, int n, double lo, double hi) {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kTerrainResolution_m = 0.5;
-// A drop-off is a large height discontinuity, which the terrain model reads as a 2 m step.
+/// A drop-off is a large height discontinuity, which the terrain model reads as a 2 m step.
 constexpr double kDropOffStep_m = 2.0;
 
 inline Polygon Box(double x0, double y0, double x1, double y1) {
   return Polygon{{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}};
 }
 
-// Every polygon we emit is counter-clockwise (positive signed area).
+/// Every polygon we emit is counter-clockwise (positive signed area).
 inline Polygon CounterClockwise(std::vector<Vec2> points) {
   if (PolygonArea(points) < 0.0) std::reverse(points.begin(), points.end());
   return Polygon{std::move(points)};
@@ -60,7 +61,7 @@ class DisjointSets {
     }
     return a;
   }
-  // False when a and b were already joined.
+  /// False when a and b were already joined.
   bool Unite(std::size_t a, std::size_t b) {
     a = Find(a);
     b = Find(b);
@@ -73,7 +74,7 @@ class DisjointSets {
   std::vector<std::size_t> parent_;
 };
 
-// The family parameters under `generator.params`, each with its default when absent.
+/// The family parameters under `generator.params`, each with its default when absent.
 class Params {
  public:
   Params(const GeneratorSpec& gen, const std::string& file) : node_(gen.params, file, "generator.params") {}
@@ -86,8 +87,8 @@ class Params {
   int Count(std::string_view key, int fallback, int lo, int hi) const {
     return node_.Has(key) ? static_cast<int>(node_.At(key).Integer(lo, hi)) : fallback;
   }
-  // A cross-parameter constraint lo <= hi. The defaults always satisfy it, so one of the two
-  // keys was given: blame the second if present, else the first.
+  /// A cross-parameter constraint lo <= hi. The defaults always satisfy it, so one of the two
+  /// keys was given: blame the second if present, else the first.
   void RequireOrdered(std::string_view lo_key, double lo, std::string_view hi_key, double hi,
                       const std::string& problem) const {
     if (lo <= hi) return;
@@ -100,9 +101,9 @@ class Params {
   JsonNode node_;
 };
 
-// A grid of rectangular cells separated by walls of one thickness, used by the subway (cells
-// are rooms) and the maze (cells are corridor pieces). Wall line i runs along x = line_x[i]
-// .. line_x[i] + wall_m; cell column c lies between wall lines c and c + 1.
+/// A grid of rectangular cells separated by walls of one thickness, used by the subway (cells
+/// are rooms) and the maze (cells are corridor pieces). Wall line i runs along x = line_x[i]
+/// .. line_x[i] + wall_m; cell column c lies between wall lines c and c + 1.
 struct WallGrid {
   double wall_m = 0.0;
   std::vector<double> col_width_m;

@@ -1,5 +1,6 @@
-// Plane geometry used everywhere in the simulator: vectors, poses, the scenario's shapes and
-// the closed-form distance and intersection routines behind LiDAR, contact and clearance.
+/// @file
+/// Plane geometry used everywhere in the simulator: vectors, poses, the scenario's shapes and
+/// the closed-form distance and intersection routines behind LiDAR, contact and clearance.
 #pragma once
 
 #include <cmath>
@@ -29,16 +30,16 @@ inline Vec2 Rotate(Vec2 a, double c, double s) { return {c * a.x - s * a.y, s * 
 struct Pose2 {
   double x = 0.0;
   double y = 0.0;
-  double theta = 0.0;  // rad, counter-clockwise from +x
+  double theta = 0.0;  ///< rad, counter-clockwise from +x
   Vec2 position() const { return {x, y}; }
   bool operator==(const Pose2&) const = default;
 };
 
-// Wraps an angle to (-pi, pi].
+/// Wraps an angle to (-pi, pi].
 double WrapAngle(double a);
 
-// Shapes a scenario is written in. A polygon is simple (convex or not); a chain is a
-// polyline, closed when `closed` is set.
+/// Shapes a scenario is written in. A polygon is simple (convex or not); a chain is a
+/// polyline, closed when `closed` is set.
 struct Polygon {
   std::vector<Vec2> points;
 };
@@ -62,20 +63,20 @@ struct Aabb {
 };
 Aabb BoundsOf(const Shape& s);
 
-// True when p lies inside the polygon (even-odd rule).
+/// True when p lies inside the polygon (even-odd rule).
 bool PointInPolygon(const std::vector<Vec2>& poly, Vec2 p);
-bool PointInShape(const Shape& s, Vec2 p);  // chains: closed ones by even-odd, open never
-double PolygonArea(const std::vector<Vec2>& poly);  // signed, CCW positive
+bool PointInShape(const Shape& s, Vec2 p);  ///< chains: closed ones by even-odd, open never
+double PolygonArea(const std::vector<Vec2>& poly);  ///< signed, CCW positive
 
-// The primitives that geometry is reduced to for queries: segments and circles.
+/// The primitives that geometry is reduced to for queries: segments and circles.
 struct Segment {
   Vec2 a;
   Vec2 b;
 };
 
-// Ray parameter t >= 0 of the first hit of o + t d (|d| = 1) with the primitive, if any.
-// The distance along unit direction d from o to segment a..a + e, +infinity when the ray
-// misses it (inline: the LiDAR's cell loop calls it with each segment's e formed once).
+/// Ray parameter t >= 0 of the first hit of o + t d (|d| = 1) with the primitive, if any.
+/// The distance along unit direction d from o to segment a..a + e, +infinity when the ray
+/// misses it (inline: the LiDAR's cell loop calls it with each segment's e formed once).
 inline double RayEdgeDistance(Vec2 o, Vec2 d, Vec2 a, Vec2 e) {
   constexpr double kMiss = std::numeric_limits<double>::infinity();
   const double denom = Cross(d, e);
@@ -93,22 +94,22 @@ std::optional<double> RayCircle(Vec2 o, Vec2 d, const Circle& c);
 
 double PointSegmentDistance(Vec2 p, const Segment& s);
 
-// An oriented rectangle (the robot footprint): centre pose, half length along the heading,
-// half width across it.
+/// An oriented rectangle (the robot footprint): centre pose, half length along the heading,
+/// half width across it.
 struct OrientedBox {
   Pose2 pose;
   double half_length = 0.5;
   double half_width = 0.35;
-  // Corners in world coordinates, counter-clockwise from front-left.
+  /// Corners in world coordinates, counter-clockwise from front-left.
   std::vector<Vec2> Corners() const;
 };
 
-// Euclidean distance between the box and the primitive; 0 when they touch or overlap.
+/// Euclidean distance between the box and the primitive; 0 when they touch or overlap.
 double BoxSegmentDistance(const OrientedBox& box, const Segment& s);
 double BoxCircleDistance(const OrientedBox& box, const Circle& c);
-// Whether the segment a->b meets the axis-aligned box [lo, hi] (touching counts); a segment
-// with a NaN coordinate meets no box. The one segment-box clipping: the LiDAR grid's cells
-// and the footprint's contact test both use it.
+/// Whether the segment a->b meets the axis-aligned box [lo, hi] (touching counts); a segment
+/// with a NaN coordinate meets no box. The one segment-box clipping: the LiDAR grid's cells
+/// and the footprint's contact test both use it.
 inline bool SegmentMeetsBox(Vec2 a, Vec2 b, Vec2 lo, Vec2 hi) {
   // Liang-Barsky: the part of a + t (b - a), t in [0, 1], inside each of the four half planes.
   // The maxima and minima keep a NaN ratio (a NaN coordinate), so that the last test fails.
@@ -129,7 +130,7 @@ inline bool SegmentMeetsBox(Vec2 a, Vec2 b, Vec2 lo, Vec2 hi) {
   return t0 <= t1;
 }
 
-// Distance from a point to an axis-aligned square [lo, hi].
+/// Distance from a point to an axis-aligned square [lo, hi].
 double PointAabbDistance(Vec2 p, Vec2 lo, Vec2 hi);
 
 }  // namespace mldm::sim

@@ -1,6 +1,7 @@
-// Regular grids over the world: the index arithmetic, and a tiled grid whose tiles are shared
-// copy-on-write, so that copying an EpisodeState (a snapshot) costs little and snapshots
-// share every tile that neither side has written since.
+/// @file
+/// Regular grids over the world: the index arithmetic, and a tiled grid whose tiles are shared
+/// copy-on-write, so that copying an EpisodeState (a snapshot) costs little and snapshots
+/// share every tile that neither side has written since.
 #pragma once
 
 #include <algorithm>
@@ -15,7 +16,7 @@
 namespace mldm::sim {
 
 struct GridSpec {
-  Vec2 origin;  // lower-left corner of cell (0, 0)
+  Vec2 origin;  ///< lower-left corner of cell (0, 0)
   double resolution_m = 1.0;
   int nx = 0;
   int ny = 0;
@@ -39,7 +40,7 @@ struct GridSpec {
   double CellArea() const { return resolution_m * resolution_m; }
 };
 
-// A grid of T in square tiles of kTile x kTile cells, each tile shared until written.
+/// A grid of T in square tiles of kTile x kTile cells, each tile shared until written.
 template <typename T, int kTileLog2 = 5>
 class TiledGrid {
  public:
