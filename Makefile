@@ -4,11 +4,11 @@ JOBS  ?= $(shell nproc)
 CMAKE_FLAGS ?=
 PACKAGES := cmake make g++ pkg-config libeigen3-dev libnlopt-cxx-dev libbox2d-dev libtbb-dev \
             nlohmann-json3-dev libgtest-dev libgmock-dev libcli11-dev libcairo2-dev libbenchmark-dev \
-            openmpi-bin libopenmpi-dev libyaml-cpp-dev libpng-dev chromium clang libclang-rt-dev
+            openmpi-bin libopenmpi-dev libyaml-cpp-dev libpng-dev chromium clang libclang-rt-dev doxygen
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 RUN_OUT ?= results/run
 
-.PHONY: all deps configure build run test sanitize fuzz determinism bench clean
+.PHONY: all deps configure build run test sanitize fuzz determinism bench docs clean
 
 all: build
 
@@ -76,6 +76,16 @@ determinism: deps
 	cmake -S . -B $(O0_BUILD) -DCMAKE_BUILD_TYPE=Debug -DMLDM_BUILD_BENCH=OFF $(CMAKE_FLAGS)
 	cmake --build $(O0_BUILD) -j $(JOBS) --target mldm-ast
 	for c in results/regression/*.json; do $(O0_BUILD)/app/mldm-ast regress check $$c || exit 1; done
+
+# The API reference (docs/USAGE.md, "The API reference"): Doxygen over every installed header
+# into $(BUILD)/docs/api/index.html (docs/Doxyfile), failing on any malformed comment; then the
+# check that everything public in the user's headers (ast/, sim/config.h, input.h, rng.h) is
+# documented (docs/Doxyfile.strict). Each run fails if Doxygen warns at all. A few seconds.
+docs: deps
+	@mkdir -p $(BUILD)/docs
+	MLDM_DOCS_OUT=$(BUILD)/docs doxygen docs/Doxyfile
+	MLDM_DOCS_OUT=$(BUILD)/docs doxygen docs/Doxyfile.strict
+	@echo "API reference: $(BUILD)/docs/api/index.html"
 
 bench: build
 	$(BUILD)/bench/mldm-bench --benchmark_min_time=0.5
