@@ -40,6 +40,7 @@ cannot be read, or a conversion that would change code).
 import difflib
 import os
 import re
+import signal
 import subprocess
 import sys
 
@@ -344,4 +345,5 @@ def main(argv):
 
 
 if __name__ == "__main__":
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # --diff | head ends quietly
     sys.exit(main(sys.argv[1:]))
