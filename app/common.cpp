@@ -5,8 +5,10 @@
 #include <sys/ioctl.h>
 #include <unistd.h>
 
+#include "ast/plugin.h"
 #include "ast/walk1d.h"
 #include "search/configuration.h"
+#include "search/plugin.h"
 #include "sim/config.h"
 #include "sim/input.h"
 #include "sim/scenario.h"
@@ -49,7 +51,33 @@ Setup MakeSetup(const SystemArgs& a) {
     s.label = "walk1d";
     return s;
   }
-  if (kind != "robot") throw sim::InputError("--system", "", kind, "expected walk1d or robot");
+  if (kind != "robot") {
+    const ast::SystemKind* plugin = search::FindPluginSystem(kind);
+    if (!plugin) {
+      std::string why = "expected walk1d, robot, or a system of a plugin loaded with --plugin";
+      const std::vector<std::string> loaded = search::PluginSystemNames();
+      for (std::size_t i = 0; i < loaded.size(); ++i) why += (i ? ", " : " (loaded: ") + loaded[i];
+      throw sim::InputError("--system", "", kind, loaded.empty() ? why : why + ")");
+    }
+    for (const auto& [option, value] : {std::pair{"--scenario", a.scenario}, std::pair{"--planner", a.planner}})
+      if (!value.empty()) throw sim::InputError(option, "", value, "only for the robot, not with --system " + kind);
+    // The plugin's parameters and the solver's, from the file and --set; then the spec keeps the
+    // plugin's alone, every one of them.
+    const std::shared_ptr<ast::SystemBuilder> builder = plugin->builder();
+    if (!builder) throw sim::InputError("--system", "", kind, "its plugin's builder returned nothing");
+    sim::ConfigRegistry registry;
+    builder->RegisterParams(registry);
+    ast::RegisterSolverConfig(registry, s.solver);
+    if (!a.config.empty()) registry.Load(ReadConfigFile(a.config), a.config);
+    for (const auto& set : a.sets) registry.Set(set);
+    builder->Check(a.config.empty() ? "--set" : a.config + " and --set");
+    sim::ConfigRegistry own;
+    builder->RegisterParams(own);
+    s.spec.kind = kind;
+    s.spec.configuration = own.ToJson();
+    s.label = kind;
+    return s;
+  }
   if (a.scenario.empty()) throw sim::InputError("--scenario", "", "", "give a scenario (or --system walk1d)");
   Configuration config;
   ast::RegisterSolverConfig(config.registry, s.solver);

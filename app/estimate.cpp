@@ -29,7 +29,7 @@ namespace {
 
 ast::EstimateConfig MakeConfig(const std::string& method, std::int64_t budget, std::uint64_t seed,
                                   std::optional<std::uint64_t> reset_seed, int threads, int particles, int runs, int population) {
-  if (budget < 1 || budget > 100000000000LL) throw sim::InputError("--budget", "", std::to_string(budget), "must be in [1, 1e11] simulator steps");
+  if (budget < 1 || budget > 100000000000LL) throw sim::InputError("--steps", "", std::to_string(budget), "must be in [1, 1e11] simulator steps");
   if (threads < 0 || threads > 4096) throw sim::InputError("--threads", "", std::to_string(threads), "must be in [0, 4096]");
   if (particles < 2 || particles > 1000000) throw sim::InputError("--particles", "", std::to_string(particles), "must be in [2, 1e6]");
   if (runs < 0 || runs > 1000000) throw sim::InputError("--runs", "", std::to_string(runs), "must be in [0, 1e6]");
@@ -37,7 +37,7 @@ ast::EstimateConfig MakeConfig(const std::string& method, std::int64_t budget, s
   if (population < 2 || population > 10000000) throw sim::InputError("--population", "", std::to_string(population), "must be in [2, 1e7]");
   ast::EstimateConfig c;
   c.method = method;
-  c.budget_steps = budget;
+  c.budget.sim_steps = budget;
   c.seed = seed;
   c.reset_seed = reset_seed;
   c.threads = threads;
@@ -138,7 +138,8 @@ void PrintEstimate(const std::string& label, const ast::Estimate& e, double seco
                 e.ce_fits, static_cast<long long>(e.fit_steps), Fmt(e.ess).c_str(), Fmt(e.max_weight_share).c_str(),
                 Fmt(e.weight_cv).c_str());
   if (e.method == "ams") {
-    std::printf("  splitting: %lld runs (bootstrap-t interval over them)", static_cast<long long>(e.episodes));
+    std::printf("  splitting: %lld runs of %lld episodes in all (bootstrap-t interval over the runs)", static_cast<long long>(e.runs),
+                static_cast<long long>(e.episodes));
     if (e.pilot_runs > 0) std::printf(" after a pilot of %lld (%lld steps, not in the estimate)", static_cast<long long>(e.pilot_runs),
                                       static_cast<long long>(e.pilot_steps));
     std::printf(", %s levels a run on average, a run's relative sd %s (ideal %s)\n", Fmt(e.levels).c_str(), Fmt(e.run_rel_sd).c_str(),
@@ -211,7 +212,7 @@ class Ticker {
     }
     if (last_.stage == "runs" || last_.stage == "pilot") {
       std::snprintf(text, sizeof text, "; %s%lld of %lld splitting runs done, %lld failing particles", last_.stage == "pilot" ? "pilot: " : "",
-                    static_cast<long long>(last_.episodes), static_cast<long long>(last_.planned), static_cast<long long>(last_.failures));
+                    static_cast<long long>(last_.runs), static_cast<long long>(last_.planned), static_cast<long long>(last_.failures));
       line += text;
     } else if (!last_.stage.empty()) {
       std::snprintf(text, sizeof text, "; %s%lld episodes, %lld failing", last_.stage == "fit" ? "cross-entropy fit: " : "",
@@ -337,7 +338,7 @@ int EstimateCommand(const EstimateArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string what = label + ", " + config.method + (place.size > 1 ? ", " + std::to_string(place.size) + " processes" : "");
   if (a.repeat == 0) {
-    Ticker ticker(what, config.ams_runs > 0 ? 0 : config.budget_steps, place.size, root);
+    Ticker ticker(what, config.ams_runs > 0 ? 0 : config.budget.sim_steps, place.size, root);
     ast::EstimateHooks hooks = ticker.Hooks(&spread.processes);
     const double elapsed_before = ck.elapsed_s;
     auto since_start = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
@@ -372,7 +373,7 @@ int EstimateCommand(const EstimateArgs& a) {
     j["seed"] = config.seed;
     j["reset_seed"] = config.reset_seed ? nlohmann::json(*config.reset_seed) : nlohmann::json(nullptr);
     j["layouts"] = layouts;
-    j["budget"] = config.budget_steps;
+    j["budget"] = {{"sim_steps", config.budget.sim_steps}};
     j["wall_seconds"] = wall;
     j["processes"] = place.size;
     if (!ck_path.empty()) j["checkpoint"] = ck_path;
@@ -429,7 +430,7 @@ int EstimateCommand(const EstimateArgs& a) {
   for (double r : rel) mean_rel += (std::isfinite(r) ? r : 0.0) / n;
   nlohmann::json j = {{"system", label},
                       {"method", a.method},
-                      {"budget", a.budget},
+                      {"budget", {{"sim_steps", a.budget}}},
                       {"repeat", done},
                       {"interrupted", interrupted},
                       {"mean_p", mean},
@@ -512,7 +513,7 @@ int CompareCommand(const CompareConfigsArgs& a) {
   bool interrupted = false;
   for (std::size_t i = 0; i < factories.size() && !interrupted; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
-    Ticker ticker(rows[i].label + ", " + a.method, a.runs > 0 ? 0 : config.budget_steps, place.size, root);
+    Ticker ticker(rows[i].label + ", " + a.method, a.runs > 0 ? 0 : config.budget.sim_steps, place.size, root);
     rows[i].e = ast::EstimateFailureProbability(factories[i], config, ticker.Hooks(&spread.processes));
     ticker.Stop();
     interrupted = rows[i].e.interrupted;

@@ -34,6 +34,7 @@
 #include "app/search.h"
 #include "app/stress.h"
 #include "app/regress.h"
+#include "search/plugin.h"
 
 namespace {
 
@@ -258,8 +259,7 @@ int main(int argc, char** argv) {
   StressArgs st;
   auto* stress = app.add_subcommand("stress", "Search a system for its most likely failures and write each as a case file");
   auto add_system = [](CLI::App* cmd, SystemArgs& a) {
-    cmd->add_option("--system", a.system, "walk1d, or robot (the default, with --scenario and --planner)")
-        ->check(CLI::IsMember({"walk1d", "robot"}));
+    cmd->add_option("--system", a.system, "walk1d, robot (the default, with --scenario and --planner), or a system of a --plugin");
     cmd->add_option("--scenario", a.scenario, "subway | maze | cave | NAME:SEED | path to a scenario JSON or a map_server map YAML");
     cmd->add_option("--planner", a.planner, planner::PlannerKindChoices() + " (default: the configuration's planner.kind, mldm)")
         ->check(CLI::IsMember(planner::PlannerKindNames()));
@@ -326,7 +326,7 @@ int main(int argc, char** argv) {
   auto* estimate = app.add_subcommand("estimate", "Estimate the probability of failure under the nominal disturbances, with a 95% interval");
   add_system(estimate, es);
   estimate->add_option("--method", es.method, "mc | is | ams")->check(CLI::IsMember({"mc", "is", "ams"}))->capture_default_str();
-  estimate->add_option("--budget", es.budget, "Simulator steps to spend")->capture_default_str();
+  estimate->add_option("--steps,--budget", es.budget, "Budget: simulator steps to spend, every stage included (--budget: the older name)")->capture_default_str();
   estimate->add_option("--seed", es.seed, "The estimator's seed")->check(CLI::NonNegativeNumber)->capture_default_str();
   add_population(estimate, es.reset_seed, es.layouts, es.runs);
   estimate->add_option("--threads", es.threads, "Worker threads (0: all cores; the result does not depend on it)")->capture_default_str();
@@ -342,13 +342,13 @@ int main(int argc, char** argv) {
   CompareConfigsArgs cc;
   auto* compare_cfg = app.add_subcommand("compare", "Estimate P(failure) for several configurations with the same budget: table and bar chart");
   compare_cfg->add_option("configs", cc.configs, "Configuration files (mldm-ast/config@1), or key=value,key=value")->required();
-  compare_cfg->add_option("--system", cc.system, "walk1d, or robot (the default)")->check(CLI::IsMember({"walk1d", "robot"}));
+  compare_cfg->add_option("--system", cc.system, "walk1d, robot (the default), or a system of a --plugin");
   compare_cfg->add_option("--scenario", cc.scenario, "subway | maze | cave | NAME:SEED | path to a scenario JSON or a map_server map YAML");
   compare_cfg->add_option("--planner", cc.planner, planner::PlannerKindChoices() + " (a configuration may set planner.kind instead)")
       ->check(CLI::IsMember(planner::PlannerKindNames()));
   compare_cfg->add_option("--set", cc.sets, "key=value for every configuration (repeatable), before its own");
   compare_cfg->add_option("--method", cc.method, "mc | is | ams")->check(CLI::IsMember({"mc", "is", "ams"}))->capture_default_str();
-  compare_cfg->add_option("--budget", cc.budget, "Simulator steps per configuration")->capture_default_str();
+  compare_cfg->add_option("--steps,--budget", cc.budget, "Budget: simulator steps per configuration (--budget: the older name)")->capture_default_str();
   compare_cfg->add_option("--seed", cc.seed, "The estimator's seed")->check(CLI::NonNegativeNumber)->capture_default_str();
   add_population(compare_cfg, cc.reset_seed, cc.layouts, cc.runs);
   compare_cfg->add_option("--threads", cc.threads, "Worker threads (0: all cores)")->capture_default_str();
@@ -364,6 +364,13 @@ int main(int argc, char** argv) {
   bool c_markdown = false;
   auto* config_cmd = app.add_subcommand("config", "Print every parameter with its default: a configuration file to start from");
   config_cmd->add_flag("--markdown", c_markdown, "Print the parameter table of docs/CONFIG.md instead");
+
+  // User systems: every command that takes --system or reads cases takes --plugin (repeatable).
+  std::vector<std::string> plugins;
+  for (CLI::App* cmd : {stress, replay, compare, search_cmd, estimate, compare_cfg, regress})
+    cmd->add_option("--plugin", plugins, "Load the systems of this plugin (a shared library, ast/plugin.h; repeatable)");
+  // regress's own commands (regress check CASE --plugin P) pass it on to regress.
+  for (CLI::App* sub : regress->get_subcommands([](CLI::App*) { return true; })) sub->fallthrough();
 
   try {
     app.parse(argc, argv);
@@ -381,6 +388,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
+    for (const std::string& p : plugins) search::LoadPlugin(p);
     if (explore->parsed()) return Explore(ex);
     if (evaluate->parsed()) return Evaluate(ev);
     if (stress->parsed()) return Stress(st);
@@ -390,7 +398,7 @@ int main(int argc, char** argv) {
     if (search_cmd->parsed()) return Search(se);
 
     if (estimate->parsed()) {
-      for (const char* o : {"--system", "--scenario", "--planner", "--config", "--set", "--method", "--budget", "--seed", "--reset-seed",
+      for (const char* o : {"--system", "--scenario", "--planner", "--config", "--set", "--method", "--steps", "--budget", "--seed", "--reset-seed",
                             "--layouts", "--runs", "--particles", "--population", "--repeat", "--exact"})
         if (estimate->count(o) > 0) es.given.push_back(o);
       return EstimateCommand(es);

@@ -281,9 +281,10 @@ class Runner {
     return decode(r);
   }
 
-  void Report(const std::string& stage, std::int64_t sim_steps, std::int64_t episodes, std::int64_t failures,
+  // Episodes run, and splitting runs (0 for the other methods), as EstimateProgress counts them.
+  void Report(const std::string& stage, std::int64_t sim_steps, std::int64_t episodes, std::int64_t runs, std::int64_t failures,
               std::int64_t planned = 0) const {
-    if (hooks_.progress) hooks_.progress({stage, sim_steps, budget_, episodes, failures, planned});
+    if (hooks_.progress) hooks_.progress({stage, sim_steps, budget_, episodes, runs, failures, planned});
   }
 
  private:

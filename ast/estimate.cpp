@@ -17,7 +17,7 @@ void EstimateConfig::Validate() const {
     throw sim::InputError("estimate", field, value, why);
   };
   if (method != "mc" && method != "is" && method != "ams") bad("method", method, "expected mc, is or ams");
-  if (budget_steps < 1) bad("budget", std::to_string(budget_steps), "must be at least 1 simulator step");
+  if (budget.sim_steps < 1) bad("budget.sim_steps", std::to_string(budget.sim_steps), "must be at least 1 simulator step");
   if (threads < 0) bad("threads", std::to_string(threads), "must be >= 0");
   if (max_steps < 1) bad("max_steps", std::to_string(max_steps), "must be >= 1");
   if (!(level > 0.0 && level < 1.0)) bad("level", std::to_string(level), "must be in (0, 1)");
@@ -72,7 +72,7 @@ Estimate EstimateFailureProbability(const SimulationFactories& systems, const Es
   }
   tbb::task_arena arena(config.threads > 0 ? config.threads : tbb::task_arena::automatic);
   estimation::Workers workers(systems, config.reset_seed);
-  estimation::Runner runner(arena, hooks, config.budget_steps);
+  estimation::Runner runner(arena, hooks, config.budget.sim_steps);
   if (config.method == "mc") return estimation::MonteCarlo(workers, runner, config, nominal, kinds);
   if (config.method == "is") return estimation::ImportanceSampling(workers, runner, config, nominal, kinds);
   return estimation::Splitting(workers, runner, config, kinds);
@@ -93,14 +93,15 @@ nlohmann::json ToJson(const Estimate& e) {
     systems.push_back({{"starts", e.starts_by_system[l]}, {"p", num(e.p_by_system[l])}});
   nlohmann::json j = {{"method", e.method},        {"p", num(e.p)},           {"std_error", num(e.std_error)},
                       {"ci_low", num(e.ci_low)},   {"ci_high", num(e.ci_high)}, {"rel_error", num(e.rel_error)},
-                      {"sim_steps", e.sim_steps},  {"episodes", e.episodes},  {"failures", e.failures},
+                      {"sim_steps", e.sim_steps},  {"episodes", e.episodes},  {"runs", e.runs},
+                      {"failures", e.failures},
                       {"by_kind", kinds},          {"by_system", systems},    {"probability_of", e.probability_of},
                       {"interrupted", e.interrupted}, {"warnings", e.warnings}};
   if (e.method == "is")
     j["importance"] = {{"ess", num(e.ess)}, {"max_weight_share", num(e.max_weight_share)}, {"weight_cv", num(e.weight_cv)},
                        {"ce_fits", e.ce_fits}, {"fit_steps", e.fit_steps}};
   if (e.method == "ams")
-    j["splitting"] = {{"runs", e.episodes},           {"mean_levels", num(e.levels)},   {"pilot_runs", e.pilot_runs},
+    j["splitting"] = {{"runs", e.runs},           {"mean_levels", num(e.levels)},   {"pilot_runs", e.pilot_runs},
                       {"pilot_steps", e.pilot_steps}, {"extinct_runs", e.extinct_runs}, {"run_rel_sd", num(e.run_rel_sd)},
                       {"ideal_run_rel_sd", num(e.ideal_run_rel_sd)}, {"interval", "bootstrap-t over runs"}};
   return j;

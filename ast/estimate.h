@@ -30,7 +30,12 @@ using SimulationFactories = std::vector<SimulationFactory>;
 
 struct EstimateConfig {
   std::string method = "mc";  // mc | is | ams
-  std::int64_t budget_steps = 100000;  // simulator steps, all included (fitting, replays)
+  // What the estimate may spend: simulator steps, every stage included (fitting, the pilot,
+  // replays). Named as the solvers' budget is (SolverConfig::budget.sim_steps); an estimate
+  // has no iteration or time budget (its result must not depend on the machine).
+  struct Budget {
+    std::int64_t sim_steps = 100000;
+  } budget;
   std::uint64_t seed = 1;        // the estimator's random stream
   // Simulation::Reset's seed. Unset (the default): every episode, and every splitting particle
   // at its start, draws its own from its stream, so that p integrates over the system's own
@@ -63,7 +68,7 @@ struct EstimateConfig {
 
 struct KindEstimate {
   double p = 0.0, ci_low = 0.0, ci_high = 0.0;
-  std::int64_t failures = 0;  // failing episodes (AMS: runs with a failing particle of the kind)
+  std::int64_t failures = 0;  // failing episodes of the kind (AMS: final particles of the kind that failed)
   // AMS: a run's relative standard deviation for this kind, and the ideal sqrt(-ln p / N).
   double run_rel_sd = 0.0, ideal_run_rel_sd = 0.0;
 };
@@ -78,8 +83,13 @@ struct Estimate {
   // fixed, in a sentence for the output.
   std::string probability_of;
   std::int64_t sim_steps = 0;
-  std::int64_t episodes = 0;  // MC and IS: final-stage episodes; AMS: runs
-  std::int64_t failures = 0;  // failing episodes seen (MC, IS final stage; AMS: failing particles)
+  // Episodes, the same word for every method: MC and IS, the final stage's episodes; AMS, its
+  // particles' episodes, initial and branched, over all runs (the sum of starts_by_system).
+  std::int64_t episodes = 0;
+  std::int64_t runs = 0;      // AMS: splitting runs in the estimate (0 for MC and IS)
+  // Failing episodes: MC, IS, the final stage's; AMS, the final particles that failed, over all
+  // runs.
+  std::int64_t failures = 0;
   std::map<std::string, KindEstimate> by_kind;
   // Importance sampling diagnostics.
   double ess = 0.0;               // (sum w)^2 / sum w^2 over the failing episodes' weights
@@ -117,9 +127,12 @@ struct Processes {
 struct EstimateProgress {
   std::string stage;             // "episodes", "fit" (importance sampling's cross-entropy fit), "pilot" or "runs"
   std::int64_t sim_steps = 0;    // counted so far, every stage included
-  std::int64_t budget_steps = 0;
-  std::int64_t episodes = 0;     // this stage's episodes (splitting: runs)
-  std::int64_t failures = 0;     // this stage's failing episodes (splitting: failing particles)
+  std::int64_t budget_sim_steps = 0;  // EstimateConfig::budget.sim_steps
+  // This stage's work so far: MC and IS, its episodes (runs 0); splitting, its runs and their
+  // particles' episodes.
+  std::int64_t episodes = 0;
+  std::int64_t runs = 0;
+  std::int64_t failures = 0;     // this stage's failing episodes (splitting: failing final particles)
   std::int64_t planned = 0;      // splitting: this stage's runs, fixed before they ran
 };
 

@@ -84,7 +84,7 @@ std::vector<Episode> RunToBudget(Runner& runner, const char* stage, Run run, con
       failures += e.failed;
       out.push_back(std::move(e));
     }
-    runner.Report(stage, spent + steps, static_cast<std::int64_t>(out.size()), failures);
+    runner.Report(stage, spent + steps, static_cast<std::int64_t>(out.size()), 0, failures);
   }
   return out;
 }

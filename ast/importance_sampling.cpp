@@ -18,7 +18,7 @@ Estimate ImportanceSampling(Workers& workers, Runner& runner, const EstimateConf
   e.method = "is";
   e.probability_of = ProbabilityOf(c, workers.systems());
   Mixture q{{1.0}, {std::nullopt}};
-  const std::int64_t fit_budget = static_cast<std::int64_t>(c.ce_budget_share * static_cast<double>(c.budget_steps));
+  const std::int64_t fit_budget = static_cast<std::int64_t>(c.ce_budget_share * static_cast<double>(c.budget.sim_steps));
   std::int64_t used = 0;
   std::int64_t next = 0;  // episode index, so that every episode has its own seed
   const std::uint64_t base = sim::SplitSeed(c.seed, "is");
@@ -70,7 +70,7 @@ Estimate ImportanceSampling(Workers& workers, Runner& runner, const EstimateConf
 
   std::vector<Episode> eps;
   if (!runner.stopped())
-    eps = RunToBudget(runner, "episodes", run(final_q), shape, c.budget_steps - used, std::numeric_limits<std::int64_t>::max(), next, used);
+    eps = RunToBudget(runner, "episodes", run(final_q), shape, c.budget.sim_steps - used, std::numeric_limits<std::int64_t>::max(), next, used);
   e.sim_steps = used + Steps(eps);
   e.episodes = static_cast<std::int64_t>(eps.size());
   const double n = static_cast<double>(e.episodes);

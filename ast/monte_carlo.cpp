@@ -16,7 +16,7 @@ Estimate MonteCarlo(Workers& workers, Runner& runner, const EstimateConfig& c, c
       [&](std::int64_t i) {
         return RunEpisode(workers, base ^ sim::Mix64(static_cast<std::uint64_t>(i)), nullptr, c.max_steps, nominal, runner.hooks());
       },
-      EpisodeShape{kinds.size(), workers.systems(), nominal.size(), c.max_steps, false}, c.budget_steps, std::numeric_limits<std::int64_t>::max());
+      EpisodeShape{kinds.size(), workers.systems(), nominal.size(), c.max_steps, false}, c.budget.sim_steps, std::numeric_limits<std::int64_t>::max());
   Estimate e;
   e.method = "mc";
   e.probability_of = ProbabilityOf(c, workers.systems());

@@ -37,6 +37,7 @@ struct Particle {
 struct AmsRun {
   double p = 0.0;
   std::vector<double> p_kind;
+  std::vector<std::int64_t> failed_kind;  // final particles that failed, per kind
   std::vector<double> starts_system;  // particles started (initial and branched) per system
   std::int64_t steps = 0;
   int levels = 0;
@@ -76,6 +77,8 @@ void Continue(ast::Simulation& sim, Particle& p, sim::Rng& rng, const EstimateCo
 void EncodeRun(Bytes& b, const AmsRun& r) {
   b.Put(r.p);
   b.Put(r.p_kind);
+  b.Put<std::uint64_t>(r.failed_kind.size());
+  for (const std::int64_t f : r.failed_kind) b.Put(f);
   b.Put(r.starts_system);
   b.Put(r.steps);
   b.Put(r.levels);
@@ -89,6 +92,10 @@ AmsRun DecodeRun(Reader& r) {
   AmsRun a;
   a.p = r.Get<double>();
   a.p_kind = r.GetVector();
+  // At most one count a kind: a longer list is damage (the check below refuses it).
+  const std::uint64_t kinds = r.Get<std::uint64_t>();
+  a.failed_kind.resize(static_cast<std::size_t>(std::min<std::uint64_t>(kinds, a.p_kind.size() + 1)));
+  for (auto& f : a.failed_kind) f = r.Get<std::int64_t>();
   a.starts_system = r.GetVector();
   a.steps = r.Get<std::int64_t>();
   a.levels = r.Get<int>();
@@ -108,6 +115,7 @@ AmsRun RunAms(Workers& workers, std::uint64_t seed, int n, int stratum, const Es
   const auto systems = static_cast<std::size_t>(workers.systems());
   AmsRun run;
   run.p_kind.assign(kinds, 0.0);
+  run.failed_kind.assign(kinds, 0);
   run.starts_system.assign(systems, 0.0);
   const std::uint64_t starts = sim::SplitSeed(seed, "particles");
   std::vector<Particle> ps(static_cast<std::size_t>(n));
@@ -177,6 +185,7 @@ AmsRun RunAms(Workers& workers, std::uint64_t seed, int n, int stratum, const Es
   for (const auto& p : ps)
     if (p.failed) {
       ++run.failed;
+      ++run.failed_kind[static_cast<std::size_t>(p.kind)];
       run.p_kind[static_cast<std::size_t>(p.kind)] += prod / n;
     }
   run.p = prod * static_cast<double>(run.failed) / n;
@@ -253,16 +262,22 @@ Estimate Splitting(Workers& workers, Runner& runner, const EstimateConfig& c, co
   // at once would spend its particles wherever failure looks near, and lose a system whose
   // failures look far until they happen.
   const int strata = workers.systems();
-  std::int64_t steps = 0, failed = 0;
+  std::int64_t steps = 0, failed = 0, episodes = 0;
   // Runs 0, ..., count - 1 of `particles` from `base`, in batches; false once cancelled.
   // A run read back from a journal must fit this estimate's arrays.
   const auto check = [&](const AmsRun& r) -> const char* {
-    if (r.p_kind.size() != kinds.size() || r.starts_system.size() != static_cast<std::size_t>(strata)) return "has arrays of the wrong size";
+    if (r.p_kind.size() != kinds.size() || r.failed_kind.size() != kinds.size() || r.starts_system.size() != static_cast<std::size_t>(strata)) return "has arrays of the wrong size";
     if (!(r.p >= 0.0 && r.p <= 1.0) || r.steps < 0 || r.failed < 0 || r.failed > c.ams_particles || r.initial_failed < 0 ||
         r.initial_failed > c.ams_particles || r.levels < 0)
       return "has a probability or count out of range";
     for (double v : r.p_kind)
       if (!(v >= 0.0 && v <= 1.0)) return "has a probability out of range";
+    std::int64_t failed_kinds = 0;
+    for (const std::int64_t f : r.failed_kind) {
+      if (f < 0 || f > r.failed) return "has a count out of range";
+      failed_kinds += f;
+    }
+    if (failed_kinds != r.failed) return "has failure counts that do not add up";
     for (double v : r.starts_system)
       if (!(v >= 0.0 && v <= 1e15)) return "has a count out of range";
     return nullptr;
@@ -280,9 +295,10 @@ Estimate Splitting(Workers& workers, Runner& runner, const EstimateConfig& c, co
       for (auto& r : got) {
         steps += r.steps;
         failed += r.failed;
+        for (const double started : r.starts_system) episodes += static_cast<std::int64_t>(started);
         out.push_back(std::move(r));
       }
-      runner.Report(stage, steps, static_cast<std::int64_t>(out.size()), failed, count);
+      runner.Report(stage, steps, episodes, static_cast<std::int64_t>(out.size()), failed, count);
     }
     return true;
   };
@@ -302,12 +318,13 @@ Estimate Splitting(Workers& workers, Runner& runner, const EstimateConfig& c, co
     e.pilot_runs = static_cast<std::int64_t>(pilot.size());
     e.pilot_steps = steps;
     const double cost = static_cast<double>(steps) / static_cast<double>(pilot.size()) * c.ams_particles / pilot_particles;
-    const double left = static_cast<double>(std::max<std::int64_t>(0, c.budget_steps - steps));
+    const double left = static_cast<double>(std::max<std::int64_t>(0, c.budget.sim_steps - steps));
     runs_wanted = std::max<std::int64_t>(2, std::llround(left / std::max(1.0, cost)));
     if (left < 2.0 * cost)
       e.warnings.push_back("the budget left after the pilot (" + std::to_string(e.pilot_steps) +
                            " steps) pays for fewer than 2 splitting runs; 2 are run");
     failed = 0;
+    episodes = 0;
   }
   if (strata > 1) {
     const std::int64_t l = strata;
@@ -323,7 +340,7 @@ Estimate Splitting(Workers& workers, Runner& runner, const EstimateConfig& c, co
   if (!complete && strata > 1) runs.resize(runs.size() / static_cast<std::size_t>(strata) * static_cast<std::size_t>(strata));
   if (runs.empty()) return NoEstimate(e, kinds, runner);
   e.sim_steps = steps;
-  e.episodes = static_cast<std::int64_t>(runs.size());
+  e.runs = static_cast<std::int64_t>(runs.size());
   const double n = static_cast<double>(runs.size());
   const auto systems = static_cast<std::size_t>(strata);
   auto stratum_of = [&](std::size_t j) { return strata > 1 ? j % systems : 0; };
@@ -343,6 +360,7 @@ Estimate Splitting(Workers& workers, Runner& runner, const EstimateConfig& c, co
     capped += r.capped;
     for (std::size_t l = 0; l < systems; ++l) e.starts_by_system[l] += static_cast<std::int64_t>(r.starts_system[l]);
   }
+  for (const std::int64_t s : e.starts_by_system) e.episodes += s;
   const Strata overall = series([](const AmsRun& r) { return r.p; });
   std::tie(e.p, e.std_error) = overall.MeanSe();
   if (runs.size() < 2) e.std_error = kInf;
@@ -353,7 +371,7 @@ Estimate Splitting(Workers& workers, Runner& runner, const EstimateConfig& c, co
   // No failing particle in any run: the runs' initial particles are nominal episodes (in
   // equal numbers per system when stratified), none of which failed, and their exact binomial
   // bound is the interval's upper end.
-  const BinomialInterval initial = ClopperPearson(initial_failed, e.episodes * c.ams_particles, c.level);
+  const BinomialInterval initial = ClopperPearson(initial_failed, e.runs * c.ams_particles, c.level);
   auto interval = [&](const Strata& x, double mean) -> std::pair<double, double> {
     if (runs.size() < 2) return {0.0, 1.0};
     if (mean == 0.0) return {0.0, initial.hi};
@@ -373,7 +391,7 @@ Estimate Splitting(Workers& workers, Runner& runner, const EstimateConfig& c, co
     double se = 0.0;
     std::tie(ke.p, se) = x.MeanSe();
     std::tie(ke.ci_low, ke.ci_high) = interval(x, ke.p);
-    for (const auto& r : runs) ke.failures += r.p_kind[k] > 0.0;
+    for (const auto& r : runs) ke.failures += r.failed_kind[k];
     ke.run_rel_sd = run_rel_sd(ke.p, se);
     ke.ideal_run_rel_sd = ideal(ke.p);
     e.by_kind[kinds[k]] = ke;

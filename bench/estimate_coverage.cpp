@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
     for (int r = 0; r < repeat; ++r) {
       EstimateConfig config;
       config.method = c.method;
-      config.budget_steps = c.budget;
+      config.budget.sim_steps = c.budget;
       config.ams_runs = c.runs;
       config.threads = threads;
       config.seed = 1000 + static_cast<std::uint64_t>(r);
@@ -96,8 +96,8 @@ int main(int argc, char** argv) {
       rel += std::isfinite(e.rel_error) ? e.rel_error : 0.0;
       steps += static_cast<double>(e.sim_steps);
       covered += e.ci_low <= c.exact && c.exact <= e.ci_high;
-      if (c.method == "ams" && e.episodes > 1) {
-        const double t = mldm::sim::StudentTQuantile(0.975, static_cast<double>(e.episodes - 1));
+      if (c.method == "ams" && e.runs > 1) {
+        const double t = mldm::sim::StudentTQuantile(0.975, static_cast<double>(e.runs - 1));
         t_covered += std::fabs(e.p - c.exact) <= t * e.std_error;
       }
     }

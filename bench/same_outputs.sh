@@ -74,15 +74,15 @@ run stress-subway-nbv stress --scenario subway --planner nbv --solver cem --iter
 run stress-walk1d stress --system walk1d --solver cem --iterations 2000 --seed 6 --out s --json
 # Estimates: every method on walk1d (2 threads), and on the robot (1 and 2 threads for one).
 for method in mc is ams; do
-  run estimate-walk1d-$method estimate --system walk1d --method $method --budget 40000 --seed 7 --threads 2 --json
+  run estimate-walk1d-$method estimate --system walk1d --method $method --steps 40000 --seed 7 --threads 2 --json
 done
-run estimate-maze-mc-t1 estimate --scenario maze --planner mldm --method mc --budget 6000 --set stress.horizon_s=60 \
+run estimate-maze-mc-t1 estimate --scenario maze --planner mldm --method mc --steps 6000 --set stress.horizon_s=60 \
   --set stress.stuck_window_s=20 --threads 1 --json
-run estimate-maze-mc-t2 estimate --scenario maze --planner mldm --method mc --budget 6000 --set stress.horizon_s=60 \
+run estimate-maze-mc-t2 estimate --scenario maze --planner mldm --method mc --steps 6000 --set stress.horizon_s=60 \
   --set stress.stuck_window_s=20 --threads 2 --json
-run estimate-maze-ams estimate --scenario maze --planner hcp --method ams --particles 8 --budget 6000 \
+run estimate-maze-ams estimate --scenario maze --planner hcp --method ams --particles 8 --steps 6000 \
   --set stress.horizon_s=60 --set stress.stuck_window_s=20 --threads 2 --json
-run estimate-cave-is estimate --scenario cave --planner mldm --method is --population 10 --budget 4000 \
+run estimate-cave-is estimate --scenario cave --planner mldm --method is --population 10 --steps 4000 \
   --set stress.horizon_s=40 --threads 2 --json
 # The regression suite, replayed.
 run regress regress run --dir "$PWD/results/regression" --json

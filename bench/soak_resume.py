@@ -37,8 +37,8 @@ WORK = {
     ("search", "robot"): ["search", "--scenario", "maze:3", "--planner", "mldm", "--iterations", "480", "--tree-iterations",
                           "3", "--seed", "3", "--set", "stress.horizon_s=30", "--set", "stress.stuck_window_s=3"],
     ("estimate", "walk1d"): ["estimate", "--system", "walk1d", "--set", "threshold=14", "--set", "horizon=40", "--method",
-                             "ams", "--particles", "200", "--budget", "60000000", "--seed", "3"],
-    ("estimate", "robot"): ["estimate", "--scenario", "maze:3", "--planner", "mldm", "--method", "mc", "--budget", "200000",
+                             "ams", "--particles", "200", "--steps", "60000000", "--seed", "3"],
+    ("estimate", "robot"): ["estimate", "--scenario", "maze:3", "--planner", "mldm", "--method", "mc", "--steps", "200000",
                             "--set", "stress.horizon_s=30", "--seed", "3"],
 }
 # Kill moments: uniform in [lo, hi] seconds after a session starts.

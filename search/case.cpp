@@ -23,8 +23,6 @@ std::string Number(double v) { return nlohmann::json(v).dump(); }
 nlohmann::json CaseToJson(const Case& c) {
   nlohmann::json doc = {
       {"format", kCaseFormat},
-      {"system", c.system.kind},
-      {"configuration", c.system.configuration},
       {"found_by",
        {{"solver", c.solver}, {"seed", SeedText(c.solver_seed)}, {"rank", c.rank}, {"parameters", c.solver_parameters}}},
       {"reset_seed", SeedText(c.trace.reset_seed)},
@@ -39,10 +37,7 @@ nlohmann::json CaseToJson(const Case& c) {
         {"log_likelihood", c.trace.log_likelihood},
         {"distance", c.trace.distance}}},
       {"fingerprint", FingerprintHex(c.fingerprint)}};
-  if (c.system.kind == "robot") {
-    doc["scenario"] = c.system.scenario;
-    doc["planner"] = c.system.planner;
-  }
+  AddSystemSpecJson(c.system, doc);
   if (!c.expect.empty()) doc["regression"] = {{"expect", c.expect}};
   if (!c.trace.proposals.empty()) doc["proposals"] = ast::ProposalsToJson(c.trace.proposals);
   return doc;
@@ -61,24 +56,7 @@ Case ParseCase(const nlohmann::json& doc, const std::string& file) {
   if (root.At("format").String() != kCaseFormat)
     root.At("format").Fail(std::string("expected \"") + kCaseFormat + "\"");
   Case c;
-  const sim::JsonNode system = root.At("system");
-  c.system.kind = system.String();
-  if (c.system.kind != "robot" && c.system.kind != "walk1d") system.Fail("expected \"robot\" or \"walk1d\"");
-
-  const sim::JsonNode configuration = root.At("configuration");
-  configuration.RequireObject();
-  c.system.configuration = configuration.json();
-  if (c.system.kind == "robot") {
-    const sim::JsonNode scenario = root.At("scenario");
-    scenario.RequireObject();
-    c.system.scenario = scenario.json();
-    const sim::JsonNode planner = root.At("planner");
-    c.system.planner = planner.String();
-    if (!planner::FindPlannerKind(c.system.planner)) planner.Fail("expected " + planner::PlannerKindList());
-  } else {
-    for (const char* robot_only : {"scenario", "planner"})
-      if (root.Has(robot_only)) root.At(robot_only).Fail("only a robot case has this field");
-  }
+  c.system = SystemSpecFromJson(root);
   // The scenario and the configuration are checked by reading what they describe.
   ValidateSystemSpec(c.system, file);
 

@@ -24,9 +24,7 @@ std::string CaseFileName(const ClusterKey& key, int rank, int ranks) {
 std::string PictureFileName(const ClusterKey& key) { return "pictures/" + KeyName(key) + ".png"; }
 
 nlohmann::json CampaignSpecToJson(const CampaignSpec& s) {
-  nlohmann::json j = {{"system", s.system.kind},
-                      {"configuration", s.system.configuration},
-                      {"label", s.label},
+  nlohmann::json j = {{"label", s.label},
                       {"solver", s.solver},
                       {"parameters", SolverParametersJson(s.solver_config)},
                       {"seed", SeedText(s.seed)},
@@ -35,10 +33,7 @@ nlohmann::json CampaignSpecToJson(const CampaignSpec& s) {
                       {"iterations", s.iterations},
                       {"hours", s.hours},
                       {"cell", s.cell}};
-  if (s.system.kind == "robot") {
-    j["scenario"] = s.system.scenario;
-    j["planner"] = s.system.planner;
-  }
+  AddSystemSpecJson(s.system, j);
   return j;
 }
 
@@ -51,15 +46,7 @@ CampaignSpec ReadCampaignSpec(const nlohmann::json& doc, const std::string& file
   root.AllowOnly({"system", "scenario", "planner", "configuration", "label", "solver", "parameters", "seed", "reset_seed",
                   "tree_iterations", "iterations", "hours", "cell"});
   CampaignSpec s;
-  s.system.kind = root.At("system").String();
-  if (s.system.kind != "robot" && s.system.kind != "walk1d") root.At("system").Fail("expected \"robot\" or \"walk1d\"");
-  root.At("configuration").RequireObject();
-  s.system.configuration = root.At("configuration").json();
-  if (s.system.kind == "robot") {
-    root.At("scenario").RequireObject();
-    s.system.scenario = root.At("scenario").json();
-    s.system.planner = root.At("planner").String();
-  }
+  s.system = SystemSpecFromJson(root);
   s.label = root.At("label").String();
   s.solver = root.At("solver").String();
   root.At("parameters").RequireObject();

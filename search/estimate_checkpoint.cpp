@@ -67,30 +67,15 @@ bool FromBase64(const std::string& in, std::string& out) {
 }
 
 nlohmann::json SpecToJson(const SystemSpec& s) {
-  nlohmann::json j = {{"system", s.kind}, {"configuration", s.configuration}};
-  if (s.kind == "robot") {
-    j["scenario"] = s.scenario;
-    j["planner"] = s.planner;
-  }
+  nlohmann::json j = nlohmann::json::object();
+  AddSystemSpecJson(s, j);
   return j;
 }
 
 SystemSpec SpecFromJson(const sim::JsonNode& n) {
   n.RequireObject();
   n.AllowOnly({"system", "configuration", "scenario", "planner"});
-  SystemSpec s;
-  s.kind = n.At("system").String();
-  if (s.kind != "robot" && s.kind != "walk1d") n.At("system").Fail("expected \"robot\" or \"walk1d\"");
-  n.At("configuration").RequireObject();
-  s.configuration = n.At("configuration").json();
-  if (s.kind == "robot") {
-    n.At("scenario").RequireObject();
-    s.scenario = n.At("scenario").json();
-    s.planner = n.At("planner").String();
-  } else {
-    for (const char* robot_only : {"scenario", "planner"})
-      if (n.Has(robot_only)) n.At(robot_only).Fail("only a robot system has this field");
-  }
+  SystemSpec s = SystemSpecFromJson(n);
   ValidateSystemSpec(s, n.file() + ": " + n.path());
   return s;
 }
@@ -99,7 +84,7 @@ SystemSpec SpecFromJson(const sim::JsonNode& n) {
 
 nlohmann::json EstimateConfigToJson(const ast::EstimateConfig& c) {
   return {{"method", c.method},
-          {"budget_steps", c.budget_steps},
+          {"budget", {{"sim_steps", c.budget.sim_steps}}},
           {"seed", ast::SeedText(c.seed)},
           {"reset_seed", c.reset_seed ? nlohmann::json(ast::SeedText(*c.reset_seed)) : nlohmann::json(nullptr)},
           {"max_steps", c.max_steps},
@@ -121,13 +106,16 @@ nlohmann::json EstimateConfigToJson(const ast::EstimateConfig& c) {
 ast::EstimateConfig EstimateConfigFromJson(const nlohmann::json& doc, const std::string& file, const std::string& path) {
   const sim::JsonNode n(doc, file, path);
   n.RequireObject();
-  n.AllowOnly({"method", "budget_steps", "seed", "reset_seed", "max_steps", "level", "ce_population", "ce_elite", "ce_iterations",
+  n.AllowOnly({"method", "budget", "seed", "reset_seed", "max_steps", "level", "ce_population", "ce_elite", "ce_iterations",
                "ce_budget_share", "mixture", "defensive", "min_stddev", "ams_particles", "ams_runs", "ams_bootstrap",
                "ams_snapshot_every", "ams_max_iterations"});
   ast::EstimateConfig c;
   auto integer = [&](const char* key, std::int64_t lo, std::int64_t hi) { return n.At(key).Integer(lo, hi); };
   c.method = n.At("method").String();
-  c.budget_steps = integer("budget_steps", 1, 100000000000LL);
+  const sim::JsonNode budget = n.At("budget");
+  budget.RequireObject();
+  budget.AllowOnly({"sim_steps"});
+  c.budget.sim_steps = budget.At("sim_steps").Integer(1, 100000000000LL);
   c.seed = ast::ParseSeedText(n.At("seed").String(), file, path + ".seed");
   if (!n.At("reset_seed").json().is_null()) c.reset_seed = ast::ParseSeedText(n.At("reset_seed").String(), file, path + ".reset_seed");
   c.max_steps = static_cast<int>(integer("max_steps", 1, 1000000000));

@@ -12,7 +12,7 @@ namespace mldm::search {
 void DrawCase(System& system, const Case& c, const std::string& name, const std::string& out, sim::RenderOptions options,
               bool fit_episode, double margin_m) {
   char what[256];
-  if (c.system.kind == "walk1d")
+  if (c.system.kind != "robot")
     std::snprintf(what, sizeof what, "%s at step %g, x = %.2f, log-likelihood %.2f", c.trace.event_kind.c_str(),
                   c.event.time_s, c.event.x, c.trace.log_likelihood);
   else
@@ -41,6 +41,27 @@ void DrawCase(System& system, const Case& c, const std::string& name, const std:
     chart.series.push_back({"+threshold", {0.0, h}, {th, th}, {}, {}});
     chart.series.push_back({"-threshold", {0.0, h}, {-th, -th}, {}, {}});
     chart.series.push_back({"failure", {c.event.time_s, c.event.time_s}, {0.0, c.event.x}, {}, {}});
+    sim::WriteChart(chart, out);
+  } else if (c.system.kind != "robot") {
+    // Any other system (a plugin's): its distance to failure along the episode, which reaches 0
+    // at the failure (ast::Simulation::Distance).
+    sim::ChartSeries distance{"distance to failure", {}, {}, {}, {}};
+    system.Reset(c.trace.reset_seed);
+    distance.x.push_back(0.0);
+    distance.y.push_back(system.Distance());
+    for (std::size_t t = 0; t < c.trace.actions.size(); ++t) {
+      const ast::StepResult r =
+          c.trace.proposals.empty() ? system.Step(c.trace.actions[t]) : system.StepUnder(c.trace.actions[t], c.trace.proposals[t]);
+      distance.x.push_back(static_cast<double>(t + 1));
+      distance.y.push_back(r.distance);
+      if (r.done) break;
+    }
+    sim::LineChart chart;
+    chart.title = options.title.empty() ? name : options.title;
+    chart.title.append(": ").append(c.system.kind).append(", ").append(what);
+    chart.x_label = std::string("step");
+    chart.y_label = std::string("distance to failure");
+    chart.series.push_back(std::move(distance));
     sim::WriteChart(chart, out);
   } else {
     auto& robot = dynamic_cast<RobotSystem&>(system);

@@ -18,22 +18,34 @@ struct Configuration;  // search/configuration.h
 
 namespace mldm::sim {
 class World;
+class JsonNode;
 }
 
 namespace mldm::search {
 
-struct RobotSystemConfig;  // search/robot_system.h
+struct RobotSystemConfig;    // search/robot_system.h
+class PluginSystemFactory;  // search/plugin.h
 
 // What a system is built from.
 struct SystemSpec {
-  std::string kind = "walk1d";  // "robot" or "walk1d"
+  std::string kind = "walk1d";  // "robot", "walk1d", or the name of a plugin's system (search/plugin.h)
   nlohmann::json scenario;      // robot: the scenario's source JSON (sim::ScenarioSpec::source)
   std::string planner;          // robot: the planner (planner.kind), a kind of planner/registry.h
   // robot: the registry JSON of mldm::Configuration (nested by dotted keys, without "format");
-  // walk1d: its parameters {"start", "threshold", "horizon", "sigma"}. Keys left out take their
+  // walk1d: its parameters {"start", "threshold", "horizon", "sigma"}; a plugin's system: the
+  // parameters its SystemBuilder registers. Keys left out take their
   // defaults; unknown keys and bad values are sim::InputErrors.
   nlohmann::json configuration = nlohmann::json::object();
 };
+
+// A spec as case files, campaign checkpoints and estimate checkpoints keep it, written into the
+// object `into`: "system" (the kind), "configuration" and, for the robot, "scenario" and "planner".
+void AddSystemSpecJson(const SystemSpec& spec, nlohmann::json& into);
+// Reads those fields of the object `n` (its other fields are the caller's to read and allow):
+// the robot's two are required, and refused for any other kind, and the planner must be one of
+// planner/registry.h. Only the form is checked here; the kind and what the spec describes are
+// checked by ValidateSystemSpec or SystemFactory.
+SystemSpec SystemSpecFromJson(const sim::JsonNode& n);
 
 // The spec of the robot on `scenario` with `config` (its planner.kind and every parameter;
 // the solver's ast.* keys, if registered, left out: they are not the system's).
@@ -63,6 +75,7 @@ class SystemFactory {
   ast::Walk1dParams walk_;
   std::shared_ptr<const sim::World> world_;          // robot
   std::unique_ptr<const RobotSystemConfig> robot_;  // robot
+  std::unique_ptr<const PluginSystemFactory> plugin_;  // a plugin's system
 };
 
 // A system of the spec: SystemFactory(spec, origin).Make(), for one system alone.

@@ -60,6 +60,19 @@ if(MLDM_WITH_MPI AND MPIEXEC_EXECUTABLE)
   add_test(NAME cli.search_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/search_test.sh $<TARGET_FILE:mldm-ast> mpi ${MPIEXEC_EXECUTABLE})
   add_test(NAME cli.estimate_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/estimate_test.sh $<TARGET_FILE:mldm-ast> mpi ${MPIEXEC_EXECUTABLE})
 endif()
+# Plugins (ast/plugin.h): the example's ring walk, built here too, and the ones a loader must
+# refuse. MODULE libraries, loaded by cli.plugin through `mldm-ast --plugin`.
+add_library(plugin_ring_walk MODULE ${PROJECT_SOURCE_DIR}/examples/plugin/ring_walk.cpp)
+foreach(bad wrong_version registers_nothing not_a_plugin clashing_name)
+  add_library(plugin_${bad} MODULE plugins/${bad}.cpp)
+endforeach()
+foreach(p ring_walk wrong_version registers_nothing not_a_plugin clashing_name)
+  target_link_libraries(plugin_${p} PRIVATE mldm::ast)
+  set_target_properties(plugin_${p} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+endforeach()
+add_test(NAME cli.plugin COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/plugin_test.sh $<TARGET_FILE:mldm-ast> $<TARGET_FILE_DIR:plugin_ring_walk>)
+# The plugins are built with the tests (ctest alone does not build).
+add_dependencies(mldm_tests plugin_ring_walk plugin_wrong_version plugin_registers_nothing plugin_not_a_plugin plugin_clashing_name)
 add_test(NAME cli.explore_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/explore_render_test.sh $<TARGET_FILE:mldm-ast>)
 
 # The regression suite: one test per case file in results/regression/ (docs/REGRESSION.md),
@@ -84,10 +97,14 @@ add_test(NAME install.custom_simulation
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_example_test.sh ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR}
           ${PROJECT_SOURCE_DIR} ${CMAKE_CXX_COMPILER} "${example_flags}")
 
+add_test(NAME install.plugin
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/plugin_example_test.sh ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR}
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CXX_COMPILER} "${example_flags}")
+
 if(MLDM_SANITIZE)
   # Applies to the tests discovered above at ctest time, and to the command-line tests.
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/sanitizer_env.cmake)
-  set_tests_properties(cli.bad_input cli.explore_render cli.docs_config cli.regress cli.search cli.estimate cli.stress cli.evaluate install.custom_simulation ${regression_tests} PROPERTIES
+  set_tests_properties(cli.bad_input cli.explore_render cli.docs_config cli.regress cli.search cli.estimate cli.stress cli.evaluate cli.plugin install.custom_simulation install.plugin ${regression_tests} PROPERTIES
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
   if(TEST cli.search_mpi)
     # Open MPI leaks from plugins it unloads at MPI_Finalize (frames of "<unknown module>", which

@@ -108,7 +108,7 @@ int main(int argc, char** argv) try {
   // start; here every episode begins at its closest gap, 10 m, and its runs die out.)
   ast::EstimateConfig estimate;
   estimate.method = "is";
-  estimate.budget_steps = 2000000;
+  estimate.budget.sim_steps = 2000000;
   const ast::Estimate e = ast::EstimateFailureProbability([] { return std::make_unique<CruiseControl>(); }, estimate);
   std::printf("is      %8lld steps  P(collision) = %.3g, 95%% interval [%.3g, %.3g]\n", static_cast<long long>(e.sim_steps), e.p,
               e.ci_low, e.ci_high);

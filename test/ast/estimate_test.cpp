@@ -125,7 +125,7 @@ SimulationFactory Walk(double threshold) {
 EstimateConfig Config(const std::string& method, std::int64_t budget, int threads = 2) {
   EstimateConfig c;
   c.method = method;
-  c.budget_steps = budget;
+  c.budget.sim_steps = budget;
   c.threads = threads;
   return c;
 }
@@ -282,8 +282,14 @@ TEST(Estimate, SplittingOnTiedScoresMatchesTheExactBinomialTail) {
   EstimateConfig c = Config("ams", 1);
   c.ams_runs = 40;
   const Estimate e = EstimateFailureProbability(ladder, c);
-  EXPECT_EQ(e.episodes, 40);
+  EXPECT_EQ(e.runs, 40);
   EXPECT_EQ(e.pilot_runs, 0);
+  // Episodes are the particles' episodes: every run starts 100, and branches more at each level.
+  EXPECT_EQ(e.episodes, e.starts_by_system[0]);
+  EXPECT_GE(e.episodes, 40 * c.ams_particles + std::llround(e.levels * 40));
+  std::int64_t kind_failures = 0;
+  for (const auto& [kind, k] : e.by_kind) kind_failures += k.failures;
+  EXPECT_EQ(kind_failures, e.failures);
   EXPECT_NEAR(e.p, exact, 3.5 * e.std_error);
   EXPECT_LE(e.ci_low, exact);
   EXPECT_GE(e.ci_high, exact);
@@ -314,7 +320,7 @@ TEST(Estimate, SplittingRunsAreFixedBeforeTheyRun) {
   EstimateConfig c = Config("ams", 1);  // the budget does not count once the runs are given
   c.ams_runs = 7;
   const Estimate fixed = EstimateFailureProbability(Walk(12), c);
-  EXPECT_EQ(fixed.episodes, 7);
+  EXPECT_EQ(fixed.runs, 7);
   EXPECT_EQ(fixed.pilot_runs, 0);
   bool warned = false;
   for (const auto& w : fixed.warnings) warned |= w.find("only 7 splitting runs") != std::string::npos;
@@ -326,7 +332,7 @@ TEST(Estimate, SplittingRunsAreFixedBeforeTheyRun) {
   EXPECT_EQ(piloted.pilot_runs, 4);
   EXPECT_GT(piloted.pilot_steps, 0);
   const double per_run = static_cast<double>(piloted.pilot_steps) / 4 * 10;
-  EXPECT_EQ(piloted.episodes, std::llround(static_cast<double>(200000 - piloted.pilot_steps) / per_run));
+  EXPECT_EQ(piloted.runs, std::llround(static_cast<double>(200000 - piloted.pilot_steps) / per_run));
   EXPECT_NEAR(static_cast<double>(piloted.sim_steps), 200000.0, 0.25 * 200000);
 }
 
@@ -448,6 +454,7 @@ TEST(Estimate, SpreadOverProcessesItIsWhatOneProcessGives) {
       EXPECT_EQ(e.std_error, one.std_error) << m;
       EXPECT_EQ(e.sim_steps, one.sim_steps) << m;
       EXPECT_EQ(e.episodes, one.episodes) << m;
+      EXPECT_EQ(e.runs, one.runs) << m;
       EXPECT_EQ(e.ess, one.ess) << m;
       EXPECT_EQ(e.levels, one.levels) << m;
       EXPECT_FALSE(e.interrupted);
@@ -497,7 +504,7 @@ TEST(Estimate, AnInterruptedEstimateIsOverTheBatchesDone) {
     hooks.cancel = &cancel;
     hooks.live_steps = &live;
     hooks.progress = [&](const EstimateProgress& p) {
-      EXPECT_EQ(p.budget_steps, 10000000);
+      EXPECT_EQ(p.budget_sim_steps, 10000000);
       if (++batches == 3) cancel = true;  // stops the fourth batch
     };
     EstimateConfig config = Config(m, 10000000, 2);
@@ -511,12 +518,13 @@ TEST(Estimate, AnInterruptedEstimateIsOverTheBatchesDone) {
     EXPECT_FALSE(e.warnings.empty());
     // The same as an estimate given just the steps (splitting: the runs) the interrupted one used.
     EstimateConfig just = Config(m, e.sim_steps, 2);
-    if (m == "ams") just.ams_runs = static_cast<int>(e.episodes);
+    if (m == "ams") just.ams_runs = static_cast<int>(e.runs);
     const Estimate same = EstimateFailureProbability(Walk(12), just);
     EXPECT_FALSE(same.interrupted);
     EXPECT_EQ(same.p, e.p) << m;
     EXPECT_EQ(same.sim_steps, e.sim_steps) << m;
     EXPECT_EQ(same.episodes, e.episodes) << m;
+    EXPECT_EQ(same.runs, e.runs) << m;
   }
   // Cancelled before anything was done: no estimate, an interval of [0, 1].
   std::atomic<bool> cancel{true};
@@ -536,7 +544,7 @@ TEST(Estimate, BadSettingsAreInputErrors) {
   c.method = "magic";
   EXPECT_THROW(c.Validate(), sim::InputError);
   c = EstimateConfig{};
-  c.budget_steps = 0;
+  c.budget.sim_steps = 0;
   EXPECT_THROW(c.Validate(), sim::InputError);
   c = EstimateConfig{};
   c.ams_particles = 1;
@@ -552,6 +560,7 @@ void ExpectSame(const Estimate& a, const Estimate& b, const std::string& what) {
   EXPECT_EQ(a.ci_high, b.ci_high) << what;
   EXPECT_EQ(a.sim_steps, b.sim_steps) << what;
   EXPECT_EQ(a.episodes, b.episodes) << what;
+  EXPECT_EQ(a.runs, b.runs) << what;
   EXPECT_EQ(a.failures, b.failures) << what;
   EXPECT_EQ(a.ess, b.ess) << what;
   EXPECT_EQ(a.ce_fits, b.ce_fits) << what;

@@ -53,15 +53,16 @@ expect_error "evaluate: unknown planner" "--planners" -- evaluate --planners mld
 expect_error "evaluate: bad minutes" "--minutes" -- evaluate --minutes -1 --out "$tmp/ev"
 expect_error "evaluate: bad scenario" "$tmp/none.json" -- evaluate --scenarios "$tmp/none.json" --out "$tmp/ev"
 expect_error "evaluate: bad --set" "planner.mldm.j_mux" -- evaluate --set planner.mldm.j_mux=3 --out "$tmp/ev"
-expect_error "estimate: bad method" "--method" -- estimate --system walk1d --method guess --budget 100
-expect_error "estimate: zero budget" "--budget" -- estimate --system walk1d --method mc --budget 0
-expect_error "estimate: bad walk parameter" "threshold" -- estimate --system walk1d --set threshold=-3 --budget 100
-expect_error "estimate: --exact on the robot" "--exact" -- estimate --scenario maze --method mc --budget 10 --exact
-expect_error "compare: neither file nor key=value" "nonsense" -- compare nonsense --system walk1d --budget 100 --out "$tmp/c.png"
-expect_error "compare: bad key" "planner.kind" -- compare planner.kind=teleport --scenario maze --budget 100 --out "$tmp/c.png"
+expect_error "estimate: bad method" "--method" -- estimate --system walk1d --method guess --steps 100
+expect_error "estimate: zero budget" "--steps" -- estimate --system walk1d --method mc --steps 0
+expect_error "estimate: zero budget, by the older name" "--steps" -- estimate --system walk1d --method mc --budget 0
+expect_error "estimate: bad walk parameter" "threshold" -- estimate --system walk1d --set threshold=-3 --steps 100
+expect_error "estimate: --exact on the robot" "--exact" -- estimate --scenario maze --method mc --steps 10 --exact
+expect_error "compare: neither file nor key=value" "nonsense" -- compare nonsense --system walk1d --steps 100 --out "$tmp/c.png"
+expect_error "compare: bad key" "planner.kind" -- compare planner.kind=teleport --scenario maze --steps 100 --out "$tmp/c.png"
 # Found before any estimate runs (this one would take hours).
-expect_error "compare: chart type" "must end in .png or .svg" -- compare threshold=8 --system walk1d --budget 100000000000 --out "$tmp/c.jpg"
-expect_error "compare: table folder" "no such directory" -- compare threshold=8 --system walk1d --budget 100000000000 --out "$tmp/c.png" --table "$tmp/none/t.md"
+expect_error "compare: chart type" "must end in .png or .svg" -- compare threshold=8 --system walk1d --steps 100000000000 --out "$tmp/c.jpg"
+expect_error "compare: table folder" "no such directory" -- compare threshold=8 --system walk1d --steps 100000000000 --out "$tmp/c.png" --table "$tmp/none/t.md"
 
 # An output directory that cannot be written fails at once, before any search: sysfs lets no
 # one create files, root included. (This robot campaign would take minutes.)

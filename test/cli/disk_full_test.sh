@@ -54,7 +54,7 @@ check "search: resumed elsewhere, the cases of an uninterrupted run" "diff -r '$
 rm -rf "$mnt/c" "$mnt/filler"
 
 # An estimate: the disk fills once its checkpoint holds records.
-est=(--system walk1d --set threshold=12 --set horizon=40 --method ams --seed 3 --budget 8000000)
+est=(--system walk1d --set threshold=12 --set horizon=40 --method ams --seed 3 --steps 8000000)
 "$bin" estimate "${est[@]}" --checkpoint "$mnt/e.jsonl" --checkpoint-every 0.05 --json >/dev/null 2>"$tmp/err" &
 pid=$!
 fill_when "[ -s '$mnt/e.jsonl' ] && [ \$(wc -l < '$mnt/e.jsonl') -ge 2 ]"

@@ -14,27 +14,27 @@ if [ "$mode" = "mpi" ]; then
   as_root=()
   [ "$(id -u)" = 0 ] && as_root=(--allow-run-as-root)
   for m in mc is ams; do
-    "$bin" estimate --system walk1d --set threshold=15 --method $m --budget 60000 --seed 5 --threads 2 --json >"$tmp/one-$m.json" 2>/dev/null
-    "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" estimate --system walk1d --set threshold=15 --method $m --budget 60000 \
+    "$bin" estimate --system walk1d --set threshold=15 --method $m --steps 60000 --seed 5 --threads 2 --json >"$tmp/one-$m.json" 2>/dev/null
+    "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" estimate --system walk1d --set threshold=15 --method $m --steps 60000 \
       --seed 5 --threads 1 --json >"$tmp/two-$m.json" 2>"$tmp/two-$m.err"
     check "$m: mpirun -np 2 exits 0" "[ $? -eq 0 ]"
     check "$m: one JSON object from rank 0" "[ \$(grep -c '^{' '$tmp/two-$m.json') -eq 1 ]"
     check "$m: 2 ranks give what 1 process gives" "[ \"\$(figures '$tmp/one-$m.json')\" = \"\$(figures '$tmp/two-$m.json')\" ]"
   done
-  "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" compare threshold=8 threshold=10 --system walk1d --method mc --budget 20000 \
+  "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" compare threshold=8 threshold=10 --system walk1d --method mc --steps 20000 \
     --out "$tmp/c2.png" --table "$tmp/c2.md" >/dev/null 2>&1
-  "$bin" compare threshold=8 threshold=10 --system walk1d --method mc --budget 20000 --out "$tmp/c1.png" --table "$tmp/c1.md" >/dev/null 2>&1
+  "$bin" compare threshold=8 threshold=10 --system walk1d --method mc --steps 20000 --out "$tmp/c1.png" --table "$tmp/c1.md" >/dev/null 2>&1
   check "compare under mpirun: the same table" "cmp -s '$tmp/c1.md' '$tmp/c2.md'"
   # Checkpoints under mpirun: kill -9 of mpirun and its ranks, then resume under mpirun: as one
   # process straight through.
-  "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" estimate --system walk1d --set threshold=15 --method ams --budget 3000000 \
+  "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" estimate --system walk1d --set threshold=15 --method ams --steps 3000000 \
     --seed 5 --threads 1 --checkpoint "$tmp/mck.jsonl" --checkpoint-every 0.1 >/dev/null 2>&1 &
   pid=$!
   wait_until 30 "[ -s '$tmp/mck.jsonl' ] && [ \$(wc -l < '$tmp/mck.jsonl') -ge 2 ]" || bad "mpirun: no checkpoint with records within 30 s"
   kill -9 $(pgrep -P "$pid") "$pid" 2>/dev/null
   wait "$pid" 2>/dev/null
   check "mpirun: the killed checkpoint is not complete" "head -1 '$tmp/mck.jsonl' | grep -q '\"complete\":false'"
-  "$bin" estimate --system walk1d --set threshold=15 --method ams --budget 3000000 --seed 5 --threads 2 --json >"$tmp/mck-one.json" 2>/dev/null
+  "$bin" estimate --system walk1d --set threshold=15 --method ams --steps 3000000 --seed 5 --threads 2 --json >"$tmp/mck-one.json" 2>/dev/null
   "$mpirun" --oversubscribe "${as_root[@]}" -np 2 "$bin" estimate --resume "$tmp/mck.jsonl" --threads 1 --json >"$tmp/mck-two.json" 2>"$tmp/mck.err"
   check "mpirun: resume after kill -9 exits 0" "[ $? -eq 0 ]" || cat "$tmp/mck.err"
   check "mpirun: kill -9, then resume under mpirun: as one process straight through" "[ \"\$(figures '$tmp/mck-one.json')\" = \"\$(figures '$tmp/mck-two.json')\" ]"
@@ -42,35 +42,35 @@ if [ "$mode" = "mpi" ]; then
 fi
 
 for m in mc is ams; do
-  "$bin" estimate --system walk1d --method $m --budget 40000 --exact --threads 1 --json > "$tmp/$m-1.json" 2>/dev/null
-  "$bin" estimate --system walk1d --method $m --budget 40000 --exact --threads 2 --json > "$tmp/$m-2.json" 2>/dev/null
+  "$bin" estimate --system walk1d --method $m --steps 40000 --exact --threads 1 --json > "$tmp/$m-1.json" 2>/dev/null
+  "$bin" estimate --system walk1d --method $m --steps 40000 --exact --threads 2 --json > "$tmp/$m-2.json" 2>/dev/null
   check "$m: keys" "python3 -c \"import json,sys; d=json.load(open('$tmp/$m-1.json')); sys.exit(0 if all(k in d for k in ['p','ci_low','ci_high','rel_error','sim_steps','by_kind']) else 1)\""
   check "$m: within 4 standard errors of the exact value" "python3 -c \"import json,sys; d=json.load(open('$tmp/$m-1.json')); sys.exit(0 if abs(d['p'] - d['exact']) <= 4 * d['std_error'] and d['rel_error'] < 0.15 and d['ci_low'] <= d['p'] <= d['ci_high'] and d['sim_steps'] >= (30000 if d['method'] == 'ams' else 40000) else 1)\""
   check "$m: threads do not matter" "python3 -c \"import json,sys; a=json.load(open('$tmp/$m-1.json')); b=json.load(open('$tmp/$m-2.json')); sys.exit(0 if (a['p'],a['sim_steps'],a['ci_high'])==(b['p'],b['sim_steps'],b['ci_high']) else 1)\""
 done
-"$bin" compare threshold=8 threshold=10 --system walk1d --method mc --budget 20000 --out "$tmp/c.png" --table "$tmp/c.md" > "$tmp/c.txt" 2>&1
+"$bin" compare threshold=8 threshold=10 --system walk1d --method mc --steps 20000 --out "$tmp/c.png" --table "$tmp/c.md" > "$tmp/c.txt" 2>&1
 check "compare: chart" "[ -s '$tmp/c.png' ]"
 check "compare: table rows" "[ \$(grep -c '^| threshold=' '$tmp/c.md') -eq 2 ]"
 check "compare: the lower threshold fails more" "python3 -c \"
 import sys
 rows=[l.split('|') for l in open('$tmp/c.md') if l.startswith('| threshold=')]
 sys.exit(0 if float(rows[0][2]) > float(rows[1][2]) else 1)\""
-"$bin" estimate --system walk1d --set threshold=20 --method is --budget 30000 --repeat 3 --exact --json > "$tmp/r.json" 2>/dev/null
+"$bin" estimate --system walk1d --set threshold=20 --method is --steps 30000 --repeat 3 --exact --json > "$tmp/r.json" 2>/dev/null
 check "repeat: study keys" "python3 -c \"import json,sys; d=json.load(open('$tmp/r.json')); sys.exit(0 if d['repeat']==3 and 'relative_rmse' in d and 'coverage' in d else 1)\""
 
 # Marginal by default: a reset seed per episode (JSON reset_seed null), over layouts with
 # --layouts; --reset-seed conditions on one. Splitting's runs fixed by --runs.
-"$bin" estimate --scenario maze --layouts 2 --method mc --budget 360 --threads 2 --json > "$tmp/lay.json" 2>/dev/null
+"$bin" estimate --scenario maze --layouts 2 --method mc --steps 360 --threads 2 --json > "$tmp/lay.json" 2>/dev/null
 check "layouts: two layouts, marginal, said so" "python3 -c \"import json,sys; d=json.load(open('$tmp/lay.json')); sys.exit(0 if d['layouts']==['maze:1','maze:2'] and d['reset_seed'] is None and 'over 2 systems' in d['probability_of'] and 'per episode' in d['probability_of'] and sum(s['starts'] for s in d['by_system'])==d['episodes'] else 1)\""
-"$bin" estimate --scenario maze:2-3 --method mc --budget 180 --threads 2 --json > "$tmp/range.json" 2>/dev/null
+"$bin" estimate --scenario maze:2-3 --method mc --steps 180 --threads 2 --json > "$tmp/range.json" 2>/dev/null
 check "layouts: a seed range" "python3 -c \"import json,sys; d=json.load(open('$tmp/range.json')); sys.exit(0 if d['layouts']==['maze:2','maze:3'] else 1)\""
-"$bin" estimate --system walk1d --method mc --budget 3000 --reset-seed 3 --json > "$tmp/cond.json" 2>/dev/null
+"$bin" estimate --system walk1d --method mc --steps 3000 --reset-seed 3 --json > "$tmp/cond.json" 2>/dev/null
 check "--reset-seed: conditional, said so" "python3 -c \"import json,sys; d=json.load(open('$tmp/cond.json')); sys.exit(0 if d['reset_seed']==3 and 'given the system' in d['probability_of'] else 1)\""
-"$bin" estimate --system walk1d --method ams --runs 3 --budget 1 --json > "$tmp/runs.json" 2>"$tmp/runs.err"
+"$bin" estimate --system walk1d --method ams --runs 3 --steps 1 --json > "$tmp/runs.json" 2>"$tmp/runs.err"
 check "--runs: that many splitting runs, no pilot" "python3 -c \"import json,sys; d=json.load(open('$tmp/runs.json')); sys.exit(0 if d['splitting']['runs']==3 and d['splitting']['pilot_runs']==0 and d['splitting']['interval']=='bootstrap-t over runs' else 1)\""
 check "--runs: few runs are warned of" "grep -q 'only 3 splitting runs' '$tmp/runs.err'"
 for bad in "--scenario cave:5-2" "--scenario cave:1-x" "--scenario cave:1-3 --layouts 2" "--system walk1d --layouts 2" "--system walk1d --runs 2"; do
-  "$bin" estimate $bad --budget 10 >/dev/null 2>"$tmp/bad.err"
+  "$bin" estimate $bad --steps 10 >/dev/null 2>"$tmp/bad.err"
   check "bad: $bad exits 2 with one line" "[ $? -eq 2 ] && [ \$(wc -l < '$tmp/bad.err') -eq 1 ]"
 done
 
@@ -80,8 +80,8 @@ walk=(--system walk1d --set threshold=12 --set horizon=40)
 # Budgets of about a second each (the kill comes a tenth of a second in).
 declare -A budget=([mc]=10000000 [is]=6000000 [ams]=4000000)
 for m in mc is ams; do
-  "$bin" estimate "${walk[@]}" --method $m --budget ${budget[$m]} --seed 3 --threads 2 --json >"$tmp/ck-$m-straight.json" 2>/dev/null
-  "$bin" estimate "${walk[@]}" --method $m --budget ${budget[$m]} --seed 3 --threads 2 --checkpoint "$tmp/ck-$m.jsonl" --checkpoint-every 0.05 \
+  "$bin" estimate "${walk[@]}" --method $m --steps ${budget[$m]} --seed 3 --threads 2 --json >"$tmp/ck-$m-straight.json" 2>/dev/null
+  "$bin" estimate "${walk[@]}" --method $m --steps ${budget[$m]} --seed 3 --threads 2 --checkpoint "$tmp/ck-$m.jsonl" --checkpoint-every 0.05 \
     >/dev/null 2>&1 &
   pid=$!
   wait_until 30 "[ -s '$tmp/ck-$m.jsonl' ] && [ \$(wc -l < '$tmp/ck-$m.jsonl') -ge 2 ]" || bad "$m: no checkpoint with records within 30 s"
@@ -96,7 +96,7 @@ for m in mc is ams; do
 done
 "$bin" estimate --resume "$tmp/ck-mc.jsonl" --json >"$tmp/ck-again.json" 2>/dev/null
 check "a finished checkpoint resumed: the same estimate" "[ \"\$(figures '$tmp/ck-mc-straight.json')\" = \"\$(figures '$tmp/ck-again.json')\" ]"
-"$bin" estimate "${walk[@]}" --method mc --budget 100000000000 --threads 2 --checkpoint "$tmp/ck-int.jsonl" --json >"$tmp/ck-int.json" 2>"$tmp/ck-int.err" &
+"$bin" estimate "${walk[@]}" --method mc --steps 100000000000 --threads 2 --checkpoint "$tmp/ck-int.jsonl" --json >"$tmp/ck-int.json" 2>"$tmp/ck-int.err" &
 pid=$!
 wait_until 30 "[ -s '$tmp/ck-int.jsonl' ]" || bad "no checkpoint within 30 s"
 sleep 0.5
@@ -111,17 +111,17 @@ expect_error "resume with --method" "--method" -- estimate --resume "$tmp/ck-mc.
 expect_error "resume with --set" "--set" -- estimate --resume "$tmp/ck-mc.jsonl" --set threshold=3
 expect_error "resume of no file" "nothing.jsonl" -- estimate --resume "$tmp/nothing.jsonl"
 expect_error "resume of a case file" "format" -- estimate --resume "$tmp/ck-mc-straight.json"
-expect_error "a checkpoint there already" "--resume" -- estimate "${walk[@]}" --budget 100 --checkpoint "$tmp/ck-mc.jsonl"
-expect_error "a checkpoint with --repeat" "--repeat" -- estimate "${walk[@]}" --budget 100 --repeat 2 --checkpoint "$tmp/new.jsonl"
-expect_error "a checkpoint where nothing can be written" "/sys/kernel" -- estimate "${walk[@]}" --budget 100 --checkpoint /sys/kernel/ck.jsonl
-expect_error "bad --checkpoint-every" "--checkpoint-every" -- estimate "${walk[@]}" --budget 100 --checkpoint "$tmp/new.jsonl" --checkpoint-every 0
+expect_error "a checkpoint there already" "--resume" -- estimate "${walk[@]}" --steps 100 --checkpoint "$tmp/ck-mc.jsonl"
+expect_error "a checkpoint with --repeat" "--repeat" -- estimate "${walk[@]}" --steps 100 --repeat 2 --checkpoint "$tmp/new.jsonl"
+expect_error "a checkpoint where nothing can be written" "/sys/kernel" -- estimate "${walk[@]}" --steps 100 --checkpoint /sys/kernel/ck.jsonl
+expect_error "bad --checkpoint-every" "--checkpoint-every" -- estimate "${walk[@]}" --steps 100 --checkpoint "$tmp/new.jsonl" --checkpoint-every 0
 
 # Ctrl-C: exit 130, and the estimate over the episodes finished, said to be interrupted.
-"$bin" estimate --system walk1d --set threshold=20 --method mc --budget 100000000000 --threads 2 --json >"$tmp/int.json" 2>"$tmp/int.err" &
+"$bin" estimate --system walk1d --set threshold=20 --method mc --steps 100000000000 --threads 2 --json >"$tmp/int.json" 2>"$tmp/int.err" &
 pid=$!
 sleep 1
 interrupt "$pid"
 check "Ctrl-C: exit 130" "[ $? -eq 130 ]"
-check "Ctrl-C: an interrupted estimate over what was done" "python3 -c \"import json,sys; d=json.load(open('$tmp/int.json')); sys.exit(0 if d['interrupted'] and 0 < d['sim_steps'] < d['budget'] and d['episodes'] > 0 and d['ci_high'] > 0 else 1)\""
+check "Ctrl-C: an interrupted estimate over what was done" "python3 -c \"import json,sys; d=json.load(open('$tmp/int.json')); sys.exit(0 if d['interrupted'] and 0 < d['sim_steps'] < d['budget']['sim_steps'] and d['episodes'] > 0 and d['ci_high'] > 0 else 1)\""
 check "Ctrl-C: a warning says so" "grep -q 'warning: interrupted' '$tmp/int.err'"
 finish

@@ -46,9 +46,9 @@ cp "$maps"/rooms.pgm "$tmp/site/"
 "$bin" search --scenario "$tmp/site/rooms.yaml" --planner hcp --solver random --iterations 8 --tree-iterations 4 --seed 1 \
   --threads 1 --set stress.horizon_s=20 --set stress.stuck_window_s=3 --out "$tmp/se" >/dev/null 2>"$tmp/se.err"
 check "search on a map" '[ $? -eq 0 ] && [ -s "$tmp/se/report.md" ]'
-"$bin" estimate --scenario "$tmp/site/rooms.yaml" --method mc --budget 200 --set stress.horizon_s=20 --json >"$tmp/es.json" 2>/dev/null
+"$bin" estimate --scenario "$tmp/site/rooms.yaml" --method mc --steps 200 --set stress.horizon_s=20 --json >"$tmp/es.json" 2>/dev/null
 check "estimate on a map" '[ $? -eq 0 ] && grep -q "\"probability_of\"" "$tmp/es.json"'
-"$bin" compare planner.kind=mldm planner.kind=hcp --scenario "$tmp/site/rooms.yaml" --method mc --budget 100 \
+"$bin" compare planner.kind=mldm planner.kind=hcp --scenario "$tmp/site/rooms.yaml" --method mc --steps 100 \
   --set stress.horizon_s=20 --out "$tmp/cmp.png" >/dev/null 2>&1
 check "compare on a map" '[ -s "$tmp/cmp.png" ]'
 

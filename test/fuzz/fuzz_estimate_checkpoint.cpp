@@ -10,7 +10,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   return fuzz::Expect([&] {
     search::EstimateCheckpoint c = search::ReadEstimateCheckpoint(path);
     const search::SystemSpec& spec = c.systems.front();
-    if (c.systems.size() > 2 || spec.kind != "walk1d" || c.config.budget_steps > 20000 ||
+    if (c.systems.size() > 2 || spec.kind != "walk1d" || c.config.budget.sim_steps > 20000 ||
         !spec.configuration.contains("horizon") || !spec.configuration["horizon"].is_number_integer() ||
         spec.configuration["horizon"].get<std::int64_t>() > 100 ||
         c.config.ams_particles > 50 || c.config.ams_runs > 20 || c.config.ce_population > 200 || c.config.ams_bootstrap > 4000)

@@ -54,7 +54,7 @@ class EstimateCheckpointTest : public ::testing::Test {
     c.systems = {Walk()};
     c.label = "walk1d";
     c.config.method = method;
-    c.config.budget_steps = 20000;
+    c.config.budget.sim_steps = 20000;
     c.config.threads = 2;
     c.config.reset_seed = 7;
     EstimateHooks h;
@@ -152,7 +152,7 @@ TEST_F(EstimateCheckpointTest, DamageIsAnInputErrorNamingTheFileAndField) {
   EXPECT_NE(with({}).find("not an estimate checkpoint"), std::string::npos);
   EXPECT_NE(replaced(0, "mldm-ast/estimate-checkpoint@1", "mldm-ast/estimate-checkpoint@9").find("format"), std::string::npos);
   EXPECT_NE(replaced(0, "\"method\":\"mc\"", "\"method\":\"magic\"").find("method"), std::string::npos);
-  EXPECT_NE(replaced(0, "\"budget_steps\":20000", "\"budget_steps\":-3").find("budget_steps"), std::string::npos);
+  EXPECT_NE(replaced(0, "\"sim_steps\":20000", "\"sim_steps\":-3").find("budget.sim_steps"), std::string::npos);
   EXPECT_NE(replaced(0, "\"threshold\":8.0", "\"threshold\":\"x\"").find("threshold"), std::string::npos);
   EXPECT_NE(replaced(0, "\"exact\":false", "\"exact\":1").find("exact"), std::string::npos);
   EXPECT_NE(replaced(1, "\"stage\":0", "\"stage\":3").find("stage"), std::string::npos);
