@@ -1,9 +1,10 @@
-// How the estimators run their work (ast/estimate.h): batches of indexed episodes or
-// splitting runs on this process's TBB threads, each worker with its own simulations (one per
-// system, each episode reset or restored to its start), and, with Processes (MPI ranks), each
-// batch spread over the processes, whose results travel as bytes (a wire format of their own:
-// the same machine type on every process) so that every process gets all of them. A batch's
-// results, and so an estimate, do not depend on the threads or processes. Internal to the estimators: namespace estimation.
+/// @file
+/// How the estimators run their work (ast/estimate.h): batches of indexed episodes or
+/// splitting runs on this process's TBB threads, each worker with its own simulations (one per
+/// system, each episode reset or restored to its start), and, with Processes (MPI ranks), each
+/// batch spread over the processes, whose results travel as bytes (a wire format of their own:
+/// the same machine type on every process) so that every process gets all of them. A batch's
+/// results, and so an estimate, do not depend on the threads or processes. Internal to the estimators: namespace estimation.
 #pragma once
 
 #include <cstdint>
@@ -25,24 +26,24 @@
 
 namespace mldm::ast::estimation {
 
-// Where an episode, or a splitting particle, starts: the system (layout) it runs in and the
-// seed it is reset with.
+/// Where an episode, or a splitting particle, starts: the system (layout) it runs in and the
+/// seed it is reset with.
 struct Start {
   int system = 0;
   std::uint64_t reset_seed = 0;
 };
 
-// Per worker thread, one simulation per system, made when first needed. Marginal (no reset
-// seed given): each start draws its system and reset seed from streams of its own seed, and
-// the simulation is Reset with it. Conditional: the simulation is Reset once with the given
-// seed and every start in that system restores that state.
+/// Per worker thread, one simulation per system, made when first needed. Marginal (no reset
+/// seed given): each start draws its system and reset seed from streams of its own seed, and
+/// the simulation is Reset with it. Conditional: the simulation is Reset once with the given
+/// seed and every start in that system restores that state.
 class Workers {
  public:
   Workers(const SimulationFactories& systems, std::optional<std::uint64_t> reset_seed)
       : systems_(systems), reset_seed_(reset_seed), local_([n = systems.size()] { return Worker{std::vector<Slot>(n)}; }) {}
   struct Slot {
     std::unique_ptr<ast::Simulation> sim;
-    std::shared_ptr<const ast::SimState> root;  // conditional only
+    std::shared_ptr<const ast::SimState> root;  ///< conditional only
   };
   struct Worker {
     std::vector<Slot> slots;
@@ -50,15 +51,15 @@ class Workers {
   Worker& Local() { return local_.local(); }
   int systems() const { return static_cast<int>(systems_.size()); }
 
-  // The start of the episode (or particle) whose own seed is `seed`. Streams apart from the
-  // episode's actions: a conditional estimate over one system draws nothing.
+  /// The start of the episode (or particle) whose own seed is `seed`. Streams apart from the
+  /// episode's actions: a conditional estimate over one system draws nothing.
   Start StartOf(std::uint64_t seed) const {
     Start s;
     if (systems_.size() > 1) s.system = static_cast<int>(sim::Rng(seed, "system").Below(systems_.size()));
     s.reset_seed = reset_seed_ ? *reset_seed_ : sim::SplitSeed(seed, "reset");
     return s;
   }
-  // Worker w's simulation of system `system`, made if it is not yet.
+  /// Worker w's simulation of system `system`, made if it is not yet.
   ast::Simulation& Sim(Worker& w, int system) {
     Slot& slot = w.slots[static_cast<std::size_t>(system)];
     if (!slot.sim) {
@@ -70,7 +71,7 @@ class Workers {
     }
     return *slot.sim;
   }
-  // Worker w's simulation of the start's system, in the start's state.
+  /// Worker w's simulation of the start's system, in the start's state.
   ast::Simulation& Begin(Worker& w, const Start& s) {
     ast::Simulation& sim = Sim(w, s.system);
     if (reset_seed_) sim.Restore(*w.slots[static_cast<std::size_t>(s.system)].root);
@@ -86,7 +87,7 @@ class Workers {
 
 inline bool Cancelled(const EstimateHooks& h) { return h.cancel && h.cancel->load(std::memory_order_relaxed); }
 
-// Results as bytes, to send between processes (the same machine type on every one: memcpy).
+/// Results as bytes, to send between processes (the same machine type on every one: memcpy).
 class Bytes {
  public:
   template <typename T>
@@ -144,9 +145,9 @@ class Reader {
   std::size_t pos_ = 0;
 };
 
-// Runs batches of indexed work (episodes, splitting runs) on this process's threads and, with
-// Processes, spreads each batch over the processes and gives every one all the results. The
-// results of a batch, and so the estimate, do not depend on threads or processes.
+/// Runs batches of indexed work (episodes, splitting runs) on this process's threads and, with
+/// Processes, spreads each batch over the processes and gives every one all the results. The
+/// results of a batch, and so the estimate, do not depend on threads or processes.
 class Runner {
  public:
   Runner(tbb::task_arena& arena, const EstimateHooks& hooks, std::int64_t budget)
@@ -163,17 +164,17 @@ class Runner {
   bool stopped() const { return stopped_; }
   const EstimateHooks& hooks() const { return hooks_; }
 
-  // Starts the next stage of the estimate: the Map calls that follow, until the next
-  // BeginStage, cover contiguous indices from the first one's, and the journal keeps them as one
-  // stage. Stages begin in the same order whatever the threads or processes.
+  /// Starts the next stage of the estimate: the Map calls that follow, until the next
+  /// BeginStage, cover contiguous indices from the first one's, and the journal keeps them as one
+  /// stage. Stages begin in the same order whatever the threads or processes.
   void BeginStage() { ++stage_; }
 
-  // out[j] = run(first + j) for j < n, each process running the j with j mod size = its rank.
-  // False (and nothing in `out`) when the batch was cancelled on any process: the estimate
-  // stops there. An error on any process is thrown on every one, after the exchange (so that
-  // none waits for the others for ever). With a journal, the results it holds are decoded from
-  // it (and checked: `check(result)` returns a problem, or nullptr) instead of run, and the
-  // others are appended to it.
+  /// out[j] = run(first + j) for j < n, each process running the j with j mod size = its rank.
+  /// False (and nothing in `out`) when the batch was cancelled on any process: the estimate
+  /// stops there. An error on any process is thrown on every one, after the exchange (so that
+  /// none waits for the others for ever). With a journal, the results it holds are decoded from
+  /// it (and checked: `check(result)` returns a problem, or nullptr) instead of run, and the
+  /// others are appended to it.
   template <typename T, typename Run, typename Encode, typename Decode, typename Check>
   bool Map(std::int64_t first, std::int64_t n, Run run, Encode encode, Decode decode, Check check, std::vector<T>& out) {
     EstimateJournal* journal = hooks_.journal;
@@ -221,7 +222,7 @@ class Runner {
     return true;
   }
 
-  // Map without a journal.
+  /// Map without a journal.
   template <typename T, typename Run, typename Encode, typename Decode>
   bool RunBatch(std::int64_t first, std::int64_t n, Run run, Encode encode, Decode decode, std::vector<T>& out) {
     const int rank = Spread() ? hooks_.processes->rank : 0, size = Spread() ? hooks_.processes->size : 1;
@@ -268,9 +269,9 @@ class Runner {
     return true;
   }
 
-  // Rank 0's `value` on every process (encode it, decode it back): what a process computed from
-  // the shared results, when the processes' arithmetic may differ in the last bits (other
-  // machines, another libm) and what follows must not.
+  /// Rank 0's `value` on every process (encode it, decode it back): what a process computed from
+  /// the shared results, when the processes' arithmetic may differ in the last bits (other
+  /// machines, another libm) and what follows must not.
   template <typename T, typename Encode, typename Decode>
   T RankZeros(const T& value, Encode encode, Decode decode) {
     if (!Spread()) return value;
@@ -281,7 +282,7 @@ class Runner {
     return decode(r);
   }
 
-  // Episodes run, and splitting runs (0 for the other methods), as EstimateProgress counts them.
+  /// Episodes run, and splitting runs (0 for the other methods), as EstimateProgress counts them.
   void Report(const std::string& stage, std::int64_t sim_steps, std::int64_t episodes, std::int64_t runs, std::int64_t failures,
               std::int64_t planned = 0) const {
     if (hooks_.progress) hooks_.progress({stage, sim_steps, budget_, episodes, runs, failures, planned});

@@ -1,6 +1,7 @@
-// Loading user systems from plugins (ast/plugin.h) and running them as search::Systems, so that
-// every command that takes --system (stress, stress-compare, search, estimate, compare) and
-// every one that reads a case (replay, regress) takes a plugin's systems as it takes walk1d.
+/// @file
+/// Loading user systems from plugins (ast/plugin.h) and running them as search::Systems, so that
+/// every command that takes --system (stress, stress-compare, search, estimate, compare) and
+/// every one that reads a case (replay, regress) takes a plugin's systems as it takes walk1d.
 #pragma once
 
 #include <memory>
@@ -12,30 +13,30 @@
 
 namespace mldm::search {
 
-// Loads the plugin at `path` (dlopen) and registers its systems for this process: after a
-// check that it exports both entry points and was built with this MLDM_AST_PLUGIN_ABI_VERSION,
-// and that it registers at least one system, each with a free name. Anything wrong is a
-// sim::InputError naming "--plugin" and the path. Loading the same file twice is a no-op.
-// Call it before any thread uses the systems (the command line does so right after parsing);
-// a plugin stays loaded until the process ends.
+/// Loads the plugin at `path` (dlopen) and registers its systems for this process: after a
+/// check that it exports both entry points and was built with this MLDM_AST_PLUGIN_ABI_VERSION,
+/// and that it registers at least one system, each with a free name. Anything wrong is a
+/// sim::InputError naming "--plugin" and the path. Loading the same file twice is a no-op.
+/// Call it before any thread uses the systems (the command line does so right after parsing);
+/// a plugin stays loaded until the process ends.
 void LoadPlugin(const std::string& path);
 
-// A loaded plugin's system, or null.
+/// A loaded plugin's system, or null.
 const ast::SystemKind* FindPluginSystem(const std::string& name);
-// The names of the plugin systems loaded, in the order they were registered.
+/// The names of the plugin systems loaded, in the order they were registered.
 std::vector<std::string> PluginSystemNames();
-// The library a plugin system came from (as given to LoadPlugin), or "" if none has that name.
+/// The library a plugin system came from (as given to LoadPlugin), or "" if none has that name.
 std::string PluginOfSystem(const std::string& name);
 
-// One set of parameters of a plugin system, read and checked: `configuration` is the JSON of
-// its parameters (keys left out keep their defaults; unknown keys and bad values are
-// sim::InputErrors naming `origin`).
+/// One set of parameters of a plugin system, read and checked: `configuration` is the JSON of
+/// its parameters (keys left out keep their defaults; unknown keys and bad values are
+/// sim::InputErrors naming `origin`).
 class PluginSystemFactory {
  public:
   PluginSystemFactory(const std::string& name, const nlohmann::json& configuration, const std::string& origin);
-  // A fresh system; safe from several threads at once.
+  /// A fresh system; safe from several threads at once.
   std::unique_ptr<System> Make() const;
-  // Every parameter with its value, as a SystemSpec keeps it.
+  /// Every parameter with its value, as a SystemSpec keeps it.
   nlohmann::json ConfigurationJson() const;
 
  private:
