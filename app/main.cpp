@@ -367,8 +367,12 @@ int main(int argc, char** argv) {
 
   // User systems: every command that takes --system or reads cases takes --plugin (repeatable).
   std::vector<std::string> plugins;
-  for (CLI::App* cmd : {stress, replay, compare, search_cmd, estimate, compare_cfg, regress})
-    cmd->add_option("--plugin", plugins, "Load the systems of this plugin (a shared library, ast/plugin.h; repeatable)");
+  for (CLI::App* cmd : {stress, replay, compare, search_cmd, estimate, compare_cfg, regress, render})
+    // One file an occurrence, so that `--plugin P CASE` leaves CASE to the command.
+    cmd->add_option("--plugin", plugins, "Load the systems of this plugin (a shared library, ast/plugin.h; repeatable)")
+        ->expected(1)
+        ->allow_extra_args(false)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   // regress's own commands (regress check CASE --plugin P) pass it on to regress.
   for (CLI::App* sub : regress->get_subcommands([](CLI::App*) { return true; })) sub->fallthrough();
 

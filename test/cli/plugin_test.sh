@@ -26,6 +26,9 @@ n=0
 for c in "$tmp"/cem/case-*.json; do "$bin" replay --plugin "$ring" "$c" >/dev/null || n=$((n + 1)); done
 check "every cem case replays" "[ $n -eq 0 ]"
 expect_error "replay without the plugin" "--plugin" -- replay "$case1"
+# render draws a plugin's case as its distance to failure along the episode.
+"$bin" render --plugin "$ring" "$case1" --out "$tmp/case1.png" >/dev/null
+check "render a plugin's case" "[ $? -eq 0 ] && [ -s '$tmp/case1.png' ]"
 # A changed fingerprint is caught: the same actions on a wider ring do not escape.
 python3 -c "import json; d=json.load(open('$case1')); d['configuration']['radius']=30.0; json.dump(d, open('$tmp/wider.json','w'))"
 "$bin" replay --plugin "$ring" "$tmp/wider.json" >"$tmp/wider.out" 2>&1
