@@ -41,6 +41,9 @@ std::string StateText(const std::string& system, const std::string& state) {
 std::string PlaceText(const ClusterKey& key, double cell, const std::string& system) {
   const std::string unit = system == "robot" ? " m" : "";
   const auto x = static_cast<double>(key.cell_x), y = static_cast<double>(key.cell_y);
+  // A plugin's system: x is the step of the failure (search/plugin.h).
+  if (system != "robot" && system != "walk1d")
+    return cell == 1.0 ? "step " + Num(x) : "steps " + Num(x * cell) + " to " + Num((x + 1) * cell);
   std::string text = "x " + Num(x * cell) + " to " + Num((x + 1) * cell) + unit;
   if (system == "robot") text += ", y " + Num(y * cell) + " to " + Num((y + 1) * cell) + unit;
   return text;
@@ -172,8 +175,9 @@ ReportFiles WriteReport(const std::string& dir, const ReportInput& in, int threa
      << in.trees << " trees of " << s.tree_iterations << " iterations";
   if (s.iterations > 0) md << " (budget " << s.iterations << " iterations)";
   else md << " (budget " << s.hours << " h)";
-  md << ", failures clustered by kind, state and " << (s.system.kind == "robot" ? Num(s.cell) + " m cells of the place"
-                                                                           : "cells of " + Num(s.cell) + " in x") << ". ";
+  md << ", failures clustered by kind, state and " << (s.system.kind == "robot"    ? Num(s.cell) + " m cells of the place"
+                                                  : s.system.kind == "walk1d" ? "cells of " + Num(s.cell) + " in x"
+                                                                              : "the failure's step, in cells of " + Num(s.cell)) << ". ";
   md << (in.complete ? "Complete." : "Not complete: interrupted (resume it with `--resume`).") << "\n\n";
   md << "| | |\n|---|---|\n";
   md << "| iterations | " << in.iterations << " |\n";

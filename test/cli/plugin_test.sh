@@ -47,6 +47,7 @@ expect_error "--scenario with a plugin system" "--scenario" -- stress "${walk[@]
 # search: a campaign on the plugin's system, its clusters' cases replaying.
 "$bin" search "${walk[@]}" --iterations 2000 --tree-iterations 500 --threads 2 --out "$tmp/camp" --json >"$tmp/camp.json" 2>/dev/null
 check "search ran" "[ $? -eq 0 ] && [ -f '$tmp/camp/report.md' ]"
+check "the report places a plugin's failures by their step" "grep -q '^| 1 | escape | step [0-9]* |' '$tmp/camp/report.md'"
 best=$(ls "$tmp"/camp/cases/*.json 2>/dev/null | head -1)
 check "search kept cases" "[ -n '$best' ]"
 "$bin" replay --plugin "$ring" "$best" >/dev/null
