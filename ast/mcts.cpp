@@ -1,5 +1,6 @@
 #include "ast/mcts.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace mldm::ast {
@@ -15,8 +16,12 @@ double UcbScore(double q, std::int64_t visits, std::int64_t parent_visits, doubl
   return q + c * std::sqrt(std::log(static_cast<double>(parent_visits)) / static_cast<double>(visits));
 }
 
+double NormalizedQ(double q, double lo, double hi) { return hi > lo ? (q - lo) / (hi - lo) : 0.5; }
+
 Mcts::Mcts(Simulation& sim, const SolverConfig& config)
     : sim_(sim), config_(Validated(config)), progress_(config_, sim), rng_(config.seed, "ast.mcts") {
+  if (config_.mcts.normalize == "tree") normalize_ = Normalize::kTree;
+  else if (config_.mcts.normalize == "siblings") normalize_ = Normalize::kSiblings;
   sim_.Reset(config_.reset_seed);
   Node root;
   root.step.distance = sim_.Distance();
@@ -67,9 +72,19 @@ std::size_t Mcts::SelectChild(std::size_t node) const {
   const Node& n = nodes_[node];
   const std::int64_t parent_visits = Descents(node);
   std::size_t best = n.children.front();
+  double lo = return_lo_, hi = return_hi_;
+  if (normalize_ == Normalize::kSiblings) {
+    lo = INFINITY;
+    hi = -INFINITY;
+    for (std::size_t c : n.children) {
+      lo = std::min(lo, nodes_[c].q);
+      hi = std::max(hi, nodes_[c].q);
+    }
+  }
   double best_score = -INFINITY;
   for (std::size_t c : n.children) {
-    const double score = UcbScore(nodes_[c].q, nodes_[c].visits, parent_visits, config_.mcts.c);
+    const double q = normalize_ == Normalize::kNone ? nodes_[c].q : NormalizedQ(nodes_[c].q, lo, hi);
+    const double score = UcbScore(q, nodes_[c].visits, parent_visits, config_.mcts.c);
     if (score > best_score) {
       best_score = score;
       best = c;
@@ -155,6 +170,8 @@ void Mcts::Iterate() {
     Node& node = nodes_[path_[i]];
     const Node& parent = nodes_[path_[i - 1]];
     ret += StepReward(config_.reward, node.step, parent.step.distance, node.terminal);
+    return_lo_ = std::min(return_lo_, ret);
+    return_hi_ = std::max(return_hi_, ret);
     ++node.visits;
     node.q += (ret - node.q) / static_cast<double>(node.visits);
   }

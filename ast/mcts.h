@@ -3,6 +3,7 @@
 // iteration restores and steps once instead of replaying from the root.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -18,6 +19,9 @@ namespace mldm::ast {
 
 // UCB1: q + c sqrt(ln(parent_visits) / visits).
 double UcbScore(double q, std::int64_t visits, std::int64_t parent_visits, double c);
+// Q rescaled to [0, 1] by the range [lo, hi] it is compared within (0.5 when the range is empty),
+// so that UCB1's c is dimensionless (MctsParams::normalize).
+double NormalizedQ(double q, double lo, double hi);
 
 class Mcts {
  public:
@@ -67,6 +71,9 @@ class Mcts {
   Progress progress_;
   sim::Rng rng_;
   std::vector<Node> nodes_;
+  // The lowest and highest return backed up into any node so far (normalize "tree").
+  double return_lo_ = INFINITY, return_hi_ = -INFINITY;
+  enum class Normalize { kNone, kTree, kSiblings } normalize_ = Normalize::kNone;
   std::int64_t stored_snapshots_ = 0;
   std::int64_t stored_bytes_ = 0;  // their SimState::Bytes
   bool MayStore() const;

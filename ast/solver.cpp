@@ -23,7 +23,9 @@ void RegisterSolverConfig(sim::ConfigRegistry& r, SolverConfig& c, const std::st
   r.Add(k + "reward.gamma", &c.reward.gamma, 0, 1, "discount of the shaping potential (below 1 it can change which failure is best)");
   r.Add(k + "mcts.k", &c.mcts.k, 1e-6, 1e6, "progressive widening: ceil(k N^alpha) children after N visits");
   r.Add(k + "mcts.alpha", &c.mcts.alpha, 0, 1, "progressive widening exponent");
-  r.Add(k + "mcts.c", &c.mcts.c, 0, 1e12, "UCB1 exploration constant (reward units)");
+  r.Add(k + "mcts.c", &c.mcts.c, 0, 1e12, "UCB1 exploration constant (reward units; dimensionless when Q is normalized)");
+  r.Add(k + "mcts.normalize", &c.mcts.normalize, {"none", "tree", "siblings"},
+        "Q in UCB1 rescaled to [0, 1]: not (none), by the returns seen in the tree, or by the siblings' Q");
   r.Add(k + "mcts.max_depth", &c.mcts.max_depth, 1, 1000000, "tree depth; rollouts continue below it");
   r.Add(k + "mcts.max_snapshots", &c.mcts.max_snapshots, 0, 1000000000, "memory cap: nodes that store a snapshot (beyond: replay)");
   r.Add(k + "mcts.max_snapshot_mb", &c.mcts.max_snapshot_mb, 0.0, 1e7,

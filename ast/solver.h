@@ -48,8 +48,14 @@ struct MctsParams {
   // (exactly so for k <= 1; a larger k adds at most one child a visit).
   double k = 1.0;
   double alpha = 0.5;
-  // UCB1 exploration constant, in the units of the AST reward (nats).
-  double c = 300.0;
+  // UCB1 exploration constant. With `normalize` "none", in the units of the AST reward (nats);
+  // otherwise dimensionless, Q being rescaled to [0, 1] before the bonus is added. 0.3 with
+  // "siblings" was measured best (bench/search_quality.cpp, docs/AST.md "Which solver when").
+  double c = 0.3;
+  // How Q is rescaled in UCB1: "none" (raw returns), "tree" (by the lowest and highest return
+  // backed up anywhere in the tree so far), "siblings" (by the lowest and highest Q among the
+  // children being compared).
+  std::string normalize = "siblings";
   int max_depth = 100;  // tree depth; rollouts go on below it to the end of the episode
   // The memory cap: once this many nodes (besides the root) hold a snapshot, new nodes keep
   // none, and loading one restores the nearest ancestor's snapshot and replays the actions

@@ -3,7 +3,7 @@
 // and the cross-entropy method find a collision that replays. Random search is not expected
 // to: at this budget the collision is too rare to stumble on, which is why AST exists. Then
 // estimates the probability of a collision. It links mldm::ast alone: no robot, no Box2D.
-// Arguments key=value set solver parameters (e.g. mcts.c=500, budget.sim_steps=50000).
+// Arguments key=value set solver parameters (e.g. mcts.c=0.5, budget.sim_steps=50000).
 #include <algorithm>
 #include <cstdio>
 #include <exception>
@@ -76,9 +76,8 @@ int main(int argc, char** argv) try {
   ast::SolverConfig config;
   config.budget.iterations = 0;
   config.budget.sim_steps = 100000;
-  // UCB's constant is in reward units. A miss is penalized beta = 1000 per metre of closest
-  // gap, and the gaps of random episodes spread over metres: explore on that scale.
-  config.mcts.c = 1000;
+  // MCTS's defaults as they are: UCB's constant is dimensionless (Q normalized among siblings),
+  // so it needs no tuning to the metres of gap that misses are penalized by.
   sim::ConfigRegistry registry;
   ast::RegisterSolverConfig(registry, config, "");
   for (int i = 1; i < argc; ++i) registry.Set(argv[i]);

@@ -2,17 +2,22 @@
 // repeatability bit for bit, traces that replay, budgets kept; then what each one is for.
 #include "ast/solver.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <numbers>
 #include <ostream>
 #include <sstream>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
 #include "ast/cem.h"
 #include "ast/mcts.h"
 #include "ast/walk1d.h"
+#include "bench/search_quality_systems.h"
 #include "sim/input.h"
+#include "sim/rng.h"
 #include "test_support.h"
 
 namespace mldm::ast {
@@ -213,6 +218,107 @@ TEST(Solvers, AStepBudgetAloneBoundsTheWork) {
   EXPECT_GT(m.stats.terminal_revisits, 0);
   EXPECT_GE(m.stats.sim_steps + m.stats.terminal_revisits, 5000);
   EXPECT_LT(m.stats.sim_steps + m.stats.terminal_revisits, 5000 + 100);
+}
+
+// The search-quality benchmark's systems (bench/search_quality_systems.h): each stated optimum
+// is what a hand-built episode at the optimum reaches, and no other episode does better.
+TEST(QualitySystems, StatedOptimaAreReachedAndNotBeaten) {
+  using bench::kModeCost;
+  // walk1d: -(T c + R^2 / (2 T)) at its best T, 7, over every T to the horizon.
+  double walk_best = -INFINITY;
+  for (int t = 1; t <= 30; ++t) walk_best = std::max(walk_best, -(t * kModeCost + 100.0 / (2.0 * t)));
+  EXPECT_NEAR(walk_best, -13.575, 5e-4);
+  EXPECT_EQ(walk_best, -(7 * kModeCost + 100.0 / 14.0));
+
+  // Ring2d: -17.289 at T = 5; five equal steps outward reach the ring with exactly that.
+  int best_t = 0;
+  const double ring = bench::Ring2d::Optimum(9.0, 12, &best_t);
+  EXPECT_NEAR(ring, -17.289, 5e-4);
+  EXPECT_EQ(best_t, 5);
+  EXPECT_NEAR(ring, -(5 * std::log(2 * std::numbers::pi) + 81.0 / 10.0), 1e-12);
+  {
+    bench::Ring2d sim;
+    sim.Reset(0);
+    const double a = 9.0 / 5.0 / std::sqrt(2.0) * (1 + 1e-12);
+    double ll = 0.0;
+    StepResult r;
+    for (int t = 0; t < 5; ++t) {
+      const double z[2] = {a, a};
+      r = sim.StepWith(z);
+      ll += r.log_likelihood;
+      EXPECT_EQ(r.event, t == 4) << t;
+    }
+    EXPECT_NEAR(ll, ring, 1e-9);
+  }
+  // Brute force: random step sequences of every length, scaled to end exactly on the ring,
+  // are never likelier than the bound for their length (nor than the optimum).
+  sim::Rng rng(7);
+  for (int trial = 0; trial < 20000; ++trial) {
+    const int t = 1 + static_cast<int>(rng.Below(12));
+    std::vector<double> zx(static_cast<std::size_t>(t)), zy(zx.size());
+    double sx = 0.0, sy = 0.0;
+    for (int i = 0; i < t; ++i) {
+      zx[static_cast<std::size_t>(i)] = rng.Normal(1.0, 1.0);
+      zy[static_cast<std::size_t>(i)] = rng.Normal(0.0, 1.0);
+      sx += zx[static_cast<std::size_t>(i)];
+      sy += zy[static_cast<std::size_t>(i)];
+    }
+    const double scale = 9.0 / std::hypot(sx, sy);
+    double ll = 0.0;
+    for (int i = 0; i < t; ++i)
+      ll += NormalLogDensity(scale * zx[static_cast<std::size_t>(i)], 0, 1) + NormalLogDensity(scale * zy[static_cast<std::size_t>(i)], 0, 1);
+    ASSERT_LE(ll, -(2.0 * kModeCost * t + 81.0 / (2.0 * t)) + 1e-9) << t;
+    ASSERT_LE(ll, ring + 1e-9);
+  }
+
+  // Lock: every draw at its edge s_t cut opens it at step k with exactly the optimum; one draw
+  // the wrong side of the edge ends the episode without a failure.
+  for (const auto& [k, cut, expected] : {std::tuple{8, 1.0, -11.352}, {100, 0.0, -91.894}}) {
+    const double optimum = bench::Lock::Optimum(k, cut);
+    EXPECT_NEAR(optimum, expected, 5e-4);
+    bench::Lock sim(k, cut);
+    sim.Reset(0);
+    double ll = 0.0;
+    StepResult r;
+    for (int t = 0; t < k; ++t) {
+      const double z = bench::Lock::Sign(t) * cut;
+      r = sim.StepWith(std::span<const double>(&z, 1));
+      ll += r.log_likelihood;
+      ASSERT_EQ(r.event, t == k - 1) << t;
+      ASSERT_FALSE(r.done && t < k - 1) << t;
+    }
+    EXPECT_NEAR(ll, optimum, 1e-9);
+    sim.Reset(0);
+    const double wrong = -bench::Lock::Sign(0) * (cut + 0.1);
+    r = sim.StepWith(std::span<const double>(&wrong, 1));
+    EXPECT_TRUE(r.done);
+    EXPECT_FALSE(r.event);
+    EXPECT_EQ(r.distance, k);
+  }
+  // The pattern is not a drift: both signs, about as often, in the first 100 steps.
+  int plus = 0;
+  for (int t = 0; t < 100; ++t) plus += bench::Lock::Sign(t) > 0;
+  EXPECT_GT(plus, 35);
+  EXPECT_LT(plus, 65);
+
+  // Drift: equal steps b / H end on the bar at step H with the optimum; a hair less misses.
+  const double drift = bench::Drift::Optimum(100, 30.0);
+  EXPECT_NEAR(drift, -96.394, 5e-4);
+  for (const double f : {1.0 + 1e-12, 1.0 - 1e-6}) {
+    bench::Drift sim(100, 30.0);
+    sim.Reset(0);
+    double ll = 0.0;
+    StepResult r;
+    for (int t = 0; t < 100; ++t) {
+      const double z = 0.3 * f;
+      r = sim.StepWith(std::span<const double>(&z, 1));
+      ll += r.log_likelihood;
+      ASSERT_EQ(r.done, t == 99);
+    }
+    EXPECT_EQ(r.event, f > 1.0);
+    if (r.event) EXPECT_NEAR(ll, drift, 1e-9);
+    else EXPECT_GT(r.distance, 0.0);
+  }
 }
 
 }  // namespace
