@@ -35,6 +35,7 @@ add_executable(mldm_tests
   search/case_test.cpp
   search/regression_test.cpp
   search/estimate_checkpoint_test.cpp
+  search/plugin_test.cpp
   search/robot_system_test.cpp
 )
 target_link_libraries(mldm_tests PRIVATE mldm::search GTest::gtest_main GTest::gmock PkgConfig::PNG)
@@ -70,6 +71,7 @@ foreach(p ring_walk wrong_version registers_nothing not_a_plugin clashing_name)
   target_link_libraries(plugin_${p} PRIVATE mldm::ast)
   set_target_properties(plugin_${p} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 endforeach()
+target_compile_definitions(mldm_tests PRIVATE MLDM_RING_PLUGIN="$<TARGET_FILE:plugin_ring_walk>")
 add_test(NAME cli.plugin COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/plugin_test.sh $<TARGET_FILE:mldm-ast> $<TARGET_FILE_DIR:plugin_ring_walk>)
 # The plugins are built with the tests (ctest alone does not build).
 add_dependencies(mldm_tests plugin_ring_walk plugin_wrong_version plugin_registers_nothing plugin_not_a_plugin plugin_clashing_name)
