@@ -204,17 +204,18 @@ int main(int argc, char** argv) {
   }
   runs.resize(runs.size() - reference.size());
 
-  std::printf("| system | optimum | solver | steps | mean gap | sd | [min, max] | failures found | s per seed |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| system | optimum | solver | steps | mean gap | sd | [min, max] | failures found | best | s per seed |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   std::map<std::tuple<std::size_t, std::size_t, int>, std::vector<const Run*>> groups;
   for (const Run& r : runs) groups[{r.system, r.solver, r.steps}].push_back(&r);
   for (const auto& [key, group] : groups) {
     const auto [s, v, steps] = key;
     std::vector<double> gaps;
-    double seconds = 0.0;
+    double seconds = 0.0, best = -INFINITY;
     for (const Run* r : group) {
       seconds += r->seconds;
       if (r->found) gaps.push_back(optimum[s] - r->best);
+      if (r->found) best = std::max(best, r->best);
     }
     std::string opt = std::isnan(optimum[s]) ? "none found" : Format(optimum[s], "%.3f");
     if (systems[s].robot && !std::isnan(optimum[s])) opt += " (best of 10x: " + reference_by[s] + ")";
@@ -231,9 +232,9 @@ int main(int argc, char** argv) {
       range = "[" + Format(*std::min_element(gaps.begin(), gaps.end())) + ", " +
               Format(*std::max_element(gaps.begin(), gaps.end())) + "]";
     }
-    std::printf("| %s | %s | %s | %d | %s | %s | %s | %zu/%zu | %s |\n", systems[s].name.c_str(), opt.c_str(),
+    std::printf("| %s | %s | %s | %d | %s | %s | %s | %zu/%zu | %s | %s |\n", systems[s].name.c_str(), opt.c_str(),
                 solvers[v].label.c_str(), steps, mean.c_str(), sd.c_str(), range.c_str(), gaps.size(), group.size(),
-                Format(seconds / static_cast<double>(group.size()), "%.3f").c_str());
+                std::isinf(best) ? "" : Format(best).c_str(), Format(seconds / static_cast<double>(group.size()), "%.3f").c_str());
   }
   return 0;
 }
