@@ -1,10 +1,13 @@
 #include "ast/mcts.h"
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "ast/walk1d.h"
+#include "sim/input.h"
 #include "test_support.h"
 
 namespace mldm::ast {
@@ -176,6 +179,72 @@ TEST(Mcts, TerminalNodesKeepNoSnapshotAndTheTreeStaysWithinMaxDepth) {
     EXPECT_LE(n.depth, 4);
     EXPECT_EQ(n.snapshot == nullptr, n.terminal);
   }
+}
+
+// Two steps, always a failure at the second: the first step's log-likelihood is `scale` times a
+// known function of its seed. Scaling every return by the same factor changes nothing for a
+// scale-free UCB.
+class ScaledTwoStep final : public Simulation {
+ public:
+  explicit ScaledTwoStep(double scale) : scale_(scale) {}
+  std::vector<Disturbance> Disturbances() const override { return {{"choice", 0.0, 1.0}}; }
+  std::vector<std::string> EventKinds() const override { return {"second_step"}; }
+  void Reset(std::uint64_t) override { t_ = 0; }
+  StepResult Step(std::uint64_t seed) override {
+    ++t_;
+    StepResult r;
+    r.log_likelihood = t_ == 1 ? scale_ * testing::TwoStep::FirstStepLogLikelihood(seed) : 0.0;
+    r.proposal_log_likelihood = r.log_likelihood;
+    r.event = r.done = t_ == 2;
+    r.distance = Distance();
+    return r;
+  }
+  double Distance() const override { return t_ >= 2 ? 0.0 : 1.0; }
+  std::shared_ptr<const SimState> Save() const override { return std::make_shared<State>(t_); }
+  void Restore(const SimState& s) override { t_ = dynamic_cast<const State&>(s).t; }
+
+ private:
+  struct State : SimState {
+    explicit State(int t_in) : t(t_in) {}
+    int t;
+  };
+  double scale_;
+  int t_ = 0;
+};
+
+std::vector<std::int64_t> RootVisits(double scale, const std::string& normalize, double c) {
+  ScaledTwoStep sim(scale);
+  SolverConfig config = Iterations(400);
+  config.mcts.normalize = normalize;
+  config.mcts.c = c;
+  Mcts mcts(sim, config);
+  mcts.Run();
+  std::vector<std::int64_t> visits;
+  for (std::size_t child : mcts.nodes()[0].children) visits.push_back(mcts.nodes()[child].visits);
+  return visits;
+}
+
+TEST(Mcts, NormalizedQMakesTheExplorationConstantScaleFree) {
+  EXPECT_EQ(NormalizedQ(-4.0, -4.0, 0.0), 0.0);
+  EXPECT_EQ(NormalizedQ(0.0, -4.0, 0.0), 1.0);
+  EXPECT_EQ(NormalizedQ(-1.0, -4.0, 0.0), 0.75);
+  EXPECT_EQ(NormalizedQ(-3.0, -3.0, -3.0), 0.5);  // an empty range: every child alike
+  // Returns scaled by 1024 (a power of two, so that the scaled arithmetic is exact): the same
+  // tree with normalized Q, whatever c.
+  for (const std::string normalize : {"siblings", "tree"}) {
+    for (double c : {0.05, 0.3, 2.0}) {
+      const auto a = RootVisits(1.0, normalize, c), b = RootVisits(1024.0, normalize, c);
+      EXPECT_EQ(a, b) << normalize << " c " << c;
+    }
+  }
+  // Raw Q: a c of 30 nats explores first steps worth up to 10 nats apart, and only exploits
+  // those worth 10240 apart.
+  EXPECT_NE(RootVisits(1.0, "none", 30.0), RootVisits(1024.0, "none", 30.0));
+  // An unknown normalization is an input error.
+  SolverConfig bad;
+  bad.mcts.normalize = "minmax";
+  ScaledTwoStep sim(1.0);
+  EXPECT_THROW(Mcts(sim, bad), sim::InputError);
 }
 
 }  // namespace
