@@ -53,7 +53,12 @@ CampaignSpec ReadCampaignSpec(const nlohmann::json& doc, const std::string& file
   {
     sim::ConfigRegistry registry;
     ast::RegisterSolverConfig(registry, s.solver_config, "");
-    registry.Load(root.At("parameters").json(), file + ": campaign.parameters");
+    // A checkpoint written before MCTS's scale-free constant (issue 18) has no mcts.normalize:
+    // its trees ran on raw Q, and they resume so.
+    const nlohmann::json& parameters = root.At("parameters").json();
+    if (!parameters.contains("mcts") || !parameters["mcts"].is_object() || !parameters["mcts"].contains("normalize"))
+      s.solver_config.mcts.normalize = "none";
+    registry.Load(parameters, file + ": campaign.parameters");
   }
   s.seed = ParseSeedText(root.At("seed").String(), file, "campaign.seed");
   s.reset_seed = ParseSeedText(root.At("reset_seed").String(), file, "campaign.reset_seed");

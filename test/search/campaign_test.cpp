@@ -250,6 +250,18 @@ TEST(Campaign, CheckpointThenResumeEqualsAnUninterruptedRun) {
   }
 }
 
+TEST(Campaign, ACheckpointFromBeforeTheScaleFreeConstantResumesOnRawQ) {
+  const CampaignSpec spec = Walk1dCampaign("mcts");
+  nlohmann::json doc = CampaignSpecToJson(spec);
+  EXPECT_EQ(CampaignSpecFromJson(doc, "new.json").solver_config.mcts.normalize, "siblings");
+  // A checkpoint of before issue 18 has no mcts.normalize: its trees ran on raw Q.
+  doc["parameters"]["mcts"].erase("normalize");
+  doc["parameters"]["mcts"]["c"] = 300.0;
+  const CampaignSpec old = CampaignSpecFromJson(doc, "old.json");
+  EXPECT_EQ(old.solver_config.mcts.normalize, "none");
+  EXPECT_EQ(old.solver_config.mcts.c, 300.0);
+}
+
 TEST(Campaign, EveryClusterHasACaseThatReplays) {
   const CampaignSpec spec = Walk1dCampaign("mcts", 1200, 300);
   TempDir dir("cases");
