@@ -45,6 +45,11 @@ gtest_discover_tests(mldm_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 add_test(NAME build.determinism_flags COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/build/determinism_flags.py
          ${CMAKE_BINARY_DIR}/compile_commands.json ${PROJECT_SOURCE_DIR})
+# Every installed header's documentation comments are in Doxygen form (docs/USAGE.md, "The API
+# reference"): a `//` comment on a declaration would be left out of the reference.
+file(GLOB installed_headers ${PROJECT_SOURCE_DIR}/ast/*.h ${PROJECT_SOURCE_DIR}/sim/*.h ${PROJECT_SOURCE_DIR}/planner/*.h
+     ${PROJECT_SOURCE_DIR}/search/*.h)
+add_test(NAME build.doc_comments COMMAND python3 ${PROJECT_SOURCE_DIR}/docs/dev/doxygen_comments.py --check ${installed_headers})
 add_test(NAME cli.disk_full COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/disk_full_test.sh $<TARGET_FILE:mldm-ast>)
 set_tests_properties(cli.disk_full PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME cli.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input_test.sh $<TARGET_FILE:mldm-ast> ${PROJECT_SOURCE_DIR})
