@@ -89,6 +89,12 @@ Setup MakeSetup(const SystemArgs& a) {
   return s;
 }
 
+std::string DefaultStressSolver(const std::string& kind) {
+  if (kind == "walk1d") return "cem";
+  if (const ast::SystemKind* plugin = search::FindPluginSystem(kind); plugin && !plugin->solver.empty()) return plugin->solver;
+  return "mcts";
+}
+
 std::string FormatLl(double ll) {
   char text[32];
   std::snprintf(text, sizeof text, "%.2f", ll);

@@ -52,6 +52,12 @@ struct Setup {
 // Reads the options; bad ones are sim::InputErrors naming the option or file and the value.
 Setup MakeSetup(const SystemArgs& args);
 
+// The solver `stress` runs when --solver is not given, by what the search-quality benchmark
+// measured (docs/AST.md, "Which solver when"): the cross-entropy method on walk1d, whose most
+// likely failure is a steady push; MCTS on the robot; a plugin's system, the one its plugin
+// names (SystemKind::solver), else MCTS.
+std::string DefaultStressSolver(const std::string& kind);
+
 std::string FormatLl(double ll);  // "%.2f"
 using search::KindCounts;  // "stuck 3, collision 1" (search/cluster.h)
 using search::TotalCount;

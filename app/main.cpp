@@ -267,7 +267,8 @@ int main(int argc, char** argv) {
     cmd->add_option("--set", a.sets, "Override one parameter: key=value (repeatable; ast.* for the solver, start= etc. for walk1d)");
   };
   add_system(stress, st);
-  stress->add_option("--solver", st.solver, "mcts | random | cem")->check(CLI::IsMember({"mcts", "random", "cem"}))->capture_default_str();
+  stress->add_option("--solver", st.solver, "mcts | random | cem (default: cem on walk1d, mcts on the robot, a plugin's choice or mcts)")
+      ->check(CLI::IsMember({"mcts", "random", "cem"}));
   stress->add_option("--iterations", st.iterations, "Budget: iterations (episodes)");
   stress->add_option("--seconds", st.seconds, "Budget: wall-clock seconds (not repeatable)");
   stress->add_option("--steps", st.steps, "Budget: simulator steps");

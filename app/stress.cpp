@@ -91,6 +91,9 @@ search::SystemSpec SystemSpecOf(const SystemArgs& args, std::string* label) {
   return s.spec;
 }
 
+// The search itself, once the solver is chosen.
+static int StressWith(const StressArgs& a, Setup& setup);
+
 int Stress(const StressArgs& a) {
   CheckBudgetArgs(a);
   if (a.out.empty()) throw sim::InputError("--out", "", "", "give an output directory");
@@ -103,6 +106,13 @@ int Stress(const StressArgs& a) {
   }
   config.seed = a.seed;
   config.reset_seed = a.reset_seed;
+  StressArgs chosen = a;
+  if (chosen.solver.empty()) chosen.solver = DefaultStressSolver(setup.spec.kind);
+  return StressWith(chosen, setup);
+}
+
+static int StressWith(const StressArgs& a, Setup& setup) {
+  ast::SolverConfig& config = setup.solver;
   std::unique_ptr<ast::Solver> solver = ast::MakeSolver(a.solver, config);  // validates
   std::unique_ptr<search::System> system = search::MakeSystem(setup.spec, "stress");
   if (a.solver == "cem" && !system->AcceptsProposal())

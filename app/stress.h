@@ -14,7 +14,7 @@
 namespace mldm {
 
 struct StressArgs : SystemArgs {
-  std::string solver = "mcts";
+  std::string solver;  // empty: the system's default (DefaultStressSolver)
   // Budget: when any of these is given (> 0) the budget is exactly those given; otherwise the
   // configuration's ast.budget.* (1000 iterations by default).
   std::int64_t iterations = 0;

@@ -65,6 +65,11 @@ struct SystemKind {
   std::string description;
   /// A builder with the default parameters; called once for every system spec read.
   std::function<std::unique_ptr<SystemBuilder>()> builder;
+  /// The solver `mldm-ast stress` runs when no --solver is given: "mcts", "random" or "cem";
+  /// empty, MCTS. docs/AST.md ("Which solver when") says which wins on which kind of system:
+  /// the cross-entropy method where the likeliest failure is a steady push, MCTS where it needs
+  /// a coordinated sequence.
+  std::string solver;
 };
 
 /// What a plugin's registration function is given: it adds each of its systems once.

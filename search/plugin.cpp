@@ -185,6 +185,8 @@ void LoadPlugin(const std::string& path) {
     for (const auto& n : names)
       if (n == k.name) fail("registers \"" + k.name + "\" twice");
     if (!k.builder) fail("registers \"" + k.name + "\" without a builder");
+    if (!k.solver.empty() && k.solver != "mcts" && k.solver != "random" && k.solver != "cem")
+      fail("registers \"" + k.name + "\" with the solver \"" + k.solver + "\": expected mcts, random, cem or none");
     names.push_back(k.name);
   }
   for (auto& k : registrar.kinds) catalog.systems.push_back({std::move(k), path});

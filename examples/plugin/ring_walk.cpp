@@ -84,8 +84,10 @@ class RingBuilder final : public ast::SystemBuilder {
 };
 
 void Register(ast::PluginRegistrar& registrar) {
+  // Its likeliest failure is a steady push outwards, which the cross-entropy method finds best
+  // (docs/AST.md, "Which solver when"): stress runs it unless --solver says otherwise.
   registrar.Add({"ring_walk", "a 2D Gaussian random walk that fails on leaving a disk",
-                 [] { return std::make_unique<RingBuilder>(); }});
+                 [] { return std::make_unique<RingBuilder>(); }, "cem"});
 }
 
 }  // namespace

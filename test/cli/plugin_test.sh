@@ -14,6 +14,9 @@ walk=(--plugin "$ring" --system ring_walk)
 "$bin" stress "${walk[@]}" --solver cem --steps 30000 --out "$tmp/cem" --json >"$tmp/cem.json" 2>"$tmp/cem.err"
 check "stress --solver cem ran" "[ $? -eq 0 ]"
 check "cem: within 0.1 of the exact optimum" "python3 -c \"import json,sys; d=json.load(open('$tmp/cem.json')); sys.exit(0 if abs(d['best_log_likelihood'] + 17.2906) < 0.1 else 1)\""
+# Without --solver, the one the plugin names (cem for the ring walk).
+"$bin" stress "${walk[@]}" --steps 2000 --out "$tmp/default" --json >"$tmp/default.json" 2>/dev/null
+check "stress: the plugin's default solver" "python3 -c \"import json,sys; sys.exit(0 if json.load(open('$tmp/default.json'))['solver'] == 'cem' else 1)\""
 # MCTS too, and each case replays with the same plugin, and only with it.
 "$bin" stress "${walk[@]}" --solver mcts --steps 20000 --out "$tmp/mcts" --json >"$tmp/mcts.json" 2>/dev/null
 check "stress --solver mcts ran" "[ $? -eq 0 ]"

@@ -81,8 +81,10 @@ expect_error "stress: NaN seconds" "--seconds" -- stress --system walk1d --secon
 # Every budget 0: the default of 1000 iterations, not a search without end.
 "$bin" stress --system walk1d --set ast.budget.iterations=0 --out "$tmp/nobudget" --json >"$tmp/nobudget.json" 2>/dev/null
 check "stress: all budgets 0 run the default 1000 iterations" "grep -q '\"iterations\":1000,' '$tmp/nobudget.json'"
+# Without --solver: the one measured best for the kind of system (the cross-entropy method on walk1d).
+check "stress: walk1d's default solver is cem" "python3 -c \"import json,sys; sys.exit(0 if json.load(open('$tmp/nobudget.json'))['solver'] == 'cem' else 1)\""
 # A step budget alone: no hidden iteration limit.
-"$bin" stress --system walk1d --set ast.budget.sim_steps=60000 --out "$tmp/steps" --json >"$tmp/steps.json" 2>/dev/null
+"$bin" stress --system walk1d --solver mcts --set ast.budget.sim_steps=60000 --out "$tmp/steps" --json >"$tmp/steps.json" 2>/dev/null
 check "stress: a step budget alone is the limit" "python3 -c \"import json,sys; d=json.load(open('$tmp/steps.json')); sys.exit(0 if d['iterations'] > 1000 and d['sim_steps'] + d['terminal_revisits'] >= 60000 else 1)\""
 expect_error "stress: no --out" "--out" -- stress --system walk1d
 expect_error "stress: missing config" "$tmp/none-cfg.json" -- stress --system walk1d --config "$tmp/none-cfg.json" --out "$tmp/out"
