@@ -229,8 +229,9 @@ int main(int argc, char** argv) {
       for (double g : gaps) sq += (g - m) * (g - m);
       mean = Format(m);
       sd = gaps.size() > 1 ? Format(std::sqrt(sq / (n - 1.0))) : "";
-      range = "[" + Format(*std::min_element(gaps.begin(), gaps.end())) + ", " +
-              Format(*std::max_element(gaps.begin(), gaps.end())) + "]";
+      // Appended, not "[" + ...: GCC 12 warns falsely (-Wrestrict) on a literal's operator+.
+      range = std::string("[").append(Format(*std::min_element(gaps.begin(), gaps.end()))).append(", ");
+      range.append(Format(*std::max_element(gaps.begin(), gaps.end()))).append("]");
     }
     std::printf("| %s | %s | %s | %d | %s | %s | %s | %zu/%zu | %s | %s |\n", systems[s].name.c_str(), opt.c_str(),
                 solvers[v].label.c_str(), steps, mean.c_str(), sd.c_str(), range.c_str(), gaps.size(), group.size(),

@@ -52,7 +52,7 @@ template <typename State>
 class QualitySystem : public ast::Simulation {
  public:
   explicit QualitySystem(int dims) {
-    for (int d = 0; d < dims; ++d) nominal_.push_back({"z" + std::to_string(d), 0.0, 1.0});
+    for (int d = 0; d < dims; ++d) nominal_.push_back({std::string("z").append(std::to_string(d)), 0.0, 1.0});
   }
   std::vector<ast::Disturbance> Disturbances() const override { return nominal_; }
   std::vector<std::string> EventKinds() const override { return {"failure"}; }
