@@ -66,13 +66,13 @@ Setup MakeSetup(const SystemArgs& a) {
     const std::shared_ptr<ast::SystemBuilder> builder = plugin->builder();
     if (!builder) throw sim::InputError("--system", "", kind, "its plugin's builder returned nothing");
     sim::ConfigRegistry registry;
-    builder->RegisterParams(registry);
+    search::RegisterPluginParams(*builder, kind, registry);
     ast::RegisterSolverConfig(registry, s.solver);
     if (!a.config.empty()) registry.Load(ReadConfigFile(a.config), a.config);
     for (const auto& set : a.sets) registry.Set(set);
     builder->Check(a.config.empty() ? "--set" : a.config + " and --set");
     sim::ConfigRegistry own;
-    builder->RegisterParams(own);
+    search::RegisterPluginParams(*builder, kind, own);
     s.spec.kind = kind;
     s.spec.configuration = own.ToJson();
     s.label = kind;

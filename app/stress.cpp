@@ -107,7 +107,12 @@ int Stress(const StressArgs& a) {
   config.seed = a.seed;
   config.reset_seed = a.reset_seed;
   StressArgs chosen = a;
-  if (chosen.solver.empty()) chosen.solver = DefaultStressSolver(setup.spec.kind);
+  if (chosen.solver.empty()) {
+    chosen.solver = DefaultStressSolver(setup.spec.kind);
+    // A default the system cannot run (a plugin naming cem for a system without proposals) is
+    // not the user's error: MCTS runs on every system.
+    if (chosen.solver == "cem" && !search::MakeSystem(setup.spec, "stress")->AcceptsProposal()) chosen.solver = "mcts";
+  }
   return StressWith(chosen, setup);
 }
 

@@ -99,7 +99,8 @@ struct Estimate {
   std::string probability_of;
   std::int64_t sim_steps = 0;  ///< simulator steps spent, every stage included
   /// Episodes, the same word for every method: MC and IS, the final stage's episodes; AMS, its
-  /// particles' episodes, initial and branched, over all runs (the sum of starts_by_system).
+  /// particles' episodes, initial and branched, over all runs (the sum of starts_by_system; not
+  /// the pilot's, whose steps sim_steps counts).
   std::int64_t episodes = 0;
   std::int64_t runs = 0;      ///< AMS: splitting runs in the estimate (0 for MC and IS)
   /// Failing episodes: MC, IS, the final stage's; AMS, the final particles that failed, over all

@@ -16,7 +16,13 @@ double UcbScore(double q, std::int64_t visits, std::int64_t parent_visits, doubl
   return q + c * std::sqrt(std::log(static_cast<double>(parent_visits)) / static_cast<double>(visits));
 }
 
-double NormalizedQ(double q, double lo, double hi) { return hi > lo ? (q - lo) / (hi - lo) : 0.5; }
+double NormalizedQ(double q, double lo, double hi) {
+  // A range or a Q that is not finite (a system reporting an infinite distance or likelihood)
+  // must not turn every score into NaN: an infinite Q is the end it lies at, a NaN the bottom.
+  if (std::isnan(q)) return 0.0;
+  if (!(std::isfinite(lo) && std::isfinite(hi) && hi > lo)) return q == INFINITY ? 1.0 : q == -INFINITY ? 0.0 : 0.5;
+  return std::clamp((q - lo) / (hi - lo), 0.0, 1.0);
+}
 
 Mcts::Mcts(Simulation& sim, const SolverConfig& config)
     : sim_(sim), config_(Validated(config)), progress_(config_, sim), rng_(config.seed, "ast.mcts") {
@@ -77,6 +83,7 @@ std::size_t Mcts::SelectChild(std::size_t node) const {
     lo = INFINITY;
     hi = -INFINITY;
     for (std::size_t c : n.children) {
+      if (!std::isfinite(nodes_[c].q)) continue;
       lo = std::min(lo, nodes_[c].q);
       hi = std::max(hi, nodes_[c].q);
     }
@@ -170,8 +177,10 @@ void Mcts::Iterate() {
     Node& node = nodes_[path_[i]];
     const Node& parent = nodes_[path_[i - 1]];
     ret += StepReward(config_.reward, node.step, parent.step.distance, node.terminal);
-    return_lo_ = std::min(return_lo_, ret);
-    return_hi_ = std::max(return_hi_, ret);
+    if (std::isfinite(ret)) {
+      return_lo_ = std::min(return_lo_, ret);
+      return_hi_ = std::max(return_hi_, ret);
+    }
     ++node.visits;
     node.q += (ret - node.q) / static_cast<double>(node.visits);
   }

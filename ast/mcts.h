@@ -20,8 +20,9 @@ namespace mldm::ast {
 
 /// UCB1: q + c sqrt(ln(parent_visits) / visits).
 double UcbScore(double q, std::int64_t visits, std::int64_t parent_visits, double c);
-/// Q rescaled to [0, 1] by the range [lo, hi] it is compared within (0.5 when the range is empty),
-/// so that UCB1's c is dimensionless (MctsParams::normalize).
+/// Q rescaled to [0, 1] by the range [lo, hi] it is compared within (0.5 when the range is empty
+/// or not finite), so that UCB1's c is dimensionless (MctsParams::normalize). Never NaN: an
+/// infinite Q is 0 or 1, a NaN 0, and the ranges are of the finite values only.
 double NormalizedQ(double q, double lo, double hi);
 
 /// The search tree and its iterations; RunMcts (and MakeSolver("mcts", ...)) runs one to its

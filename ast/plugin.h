@@ -16,7 +16,7 @@
 /// };
 ///
 /// void Register(mldm::ast::PluginRegistrar& r) {
-///   r.Add({"mysys", "my system", [] { return std::make_unique<MyBuilder>(); }});
+///   r.Add({"mysys", "my system", [] { return std::make_unique<MyBuilder>(); }, "mcts"});
 /// }
 /// MLDM_AST_PLUGIN(Register)
 /// @endcode

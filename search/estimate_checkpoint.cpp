@@ -191,6 +191,8 @@ EstimateCheckpoint ReadEstimateCheckpoint(const std::string& path) {
     if (!header) {
       if (!n.Has("format")) n.Fail(std::string("not an estimate checkpoint: no \"format\": \"") + kEstimateCheckpointFormat + "\"");
       const sim::JsonNode f = n.At("format");
+      if (f.String() == "mldm-ast/estimate-checkpoint@1")
+        f.Fail("written by an older mldm-ast (before issue 18's budget and splitting records): resume it with that version");
       if (f.String() != kEstimateCheckpointFormat) f.Fail(std::string("expected \"") + kEstimateCheckpointFormat + "\"");
       n.AllowOnly({"format", "systems", "label", "layouts", "config", "exact", "complete", "elapsed_s", "stages"});
       const sim::JsonNode systems = n.At("systems");

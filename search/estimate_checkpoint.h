@@ -18,7 +18,7 @@
 
 namespace mldm::search {
 
-inline constexpr const char* kEstimateCheckpointFormat = "mldm-ast/estimate-checkpoint@1";
+inline constexpr const char* kEstimateCheckpointFormat = "mldm-ast/estimate-checkpoint@2";
 inline constexpr std::size_t kRecordsPerLine = 1024;
 
 struct EstimateCheckpoint {

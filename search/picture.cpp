@@ -12,7 +12,10 @@ namespace mldm::search {
 void DrawCase(System& system, const Case& c, const std::string& name, const std::string& out, sim::RenderOptions options,
               bool fit_episode, double margin_m) {
   char what[256];
-  if (c.system.kind != "robot")
+  if (c.system.kind != "robot" && c.system.kind != "walk1d")
+    std::snprintf(what, sizeof what, "%s at step %g, log-likelihood %.2f", c.trace.event_kind.c_str(), c.event.time_s,
+                  c.trace.log_likelihood);
+  else if (c.system.kind == "walk1d")
     std::snprintf(what, sizeof what, "%s at step %g, x = %.2f, log-likelihood %.2f", c.trace.event_kind.c_str(),
                   c.event.time_s, c.event.x, c.trace.log_likelihood);
   else

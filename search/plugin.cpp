@@ -5,6 +5,7 @@
 #include <bit>
 #include <cstdint>
 #include <filesystem>
+#include <deque>
 #include <mutex>
 #include <stdexcept>
 
@@ -24,7 +25,7 @@ struct Loaded {
 // it start; the mutex keeps two loads apart.
 struct Catalog {
   std::mutex mutex;
-  std::vector<Loaded> systems;
+  std::deque<Loaded> systems;  // a deque: what FindPluginSystem points to stays put when more load
   std::vector<std::string> libraries;  // canonical paths, loaded
 };
 
@@ -89,6 +90,7 @@ class PluginSystem final : public System {
   std::shared_ptr<const ast::SimState> Save() const override {
     auto s = std::make_shared<State>();
     s->inner = sim_->Save();
+    if (!s->inner) throw std::runtime_error("plugin system " + name_ + ": Save() returned no state");
     s->extra = state_;
     return s;
   }
@@ -174,6 +176,8 @@ void LoadPlugin(const std::string& path) {
     enrol(&registrar);
   } catch (const std::exception& e) {
     fail(std::string("its registration failed: ") + e.what());
+  } catch (...) {
+    fail("its registration failed: it threw something that is not a std::exception");
   }
   if (registrar.kinds.empty()) fail("registers no system");
   std::vector<std::string> names;
@@ -191,6 +195,23 @@ void LoadPlugin(const std::string& path) {
   }
   for (auto& k : registrar.kinds) catalog.systems.push_back({std::move(k), path});
   catalog.libraries.push_back(canonical);
+}
+
+void RegisterPluginParams(ast::SystemBuilder& builder, const std::string& system, sim::ConfigRegistry& registry) {
+  const std::size_t before = registry.Keys().size();
+  builder.RegisterParams(registry);
+  const std::vector<std::string> keys = registry.Keys();
+  for (std::size_t i = before; i < keys.size(); ++i) {
+    const std::string& key = keys[i];
+    const auto why = [&](const std::string& what) {
+      throw sim::InputError("--plugin", "", PluginOfSystem(system), "system " + system + " registers the parameter \"" + key + "\", " + what);
+    };
+    if (key.empty()) why("an empty key");
+    if (key == "format" || key.rfind("format.", 0) == 0) why("a key of the file format");
+    if (key == "ast" || key.rfind("ast.", 0) == 0) why("in the solver's namespace ast.*");
+    for (std::size_t j = 0; j < i; ++j)
+      if (keys[j] == key) why("twice");
+  }
 }
 
 const ast::SystemKind* FindPluginSystem(const std::string& name) {
@@ -216,7 +237,7 @@ PluginSystemFactory::PluginSystemFactory(const std::string& name, const nlohmann
   builder_ = kind->builder();
   if (!builder_) throw sim::InputError(origin, "system", "\"" + name + "\"", "its plugin's builder returned nothing");
   sim::ConfigRegistry registry;
-  builder_->RegisterParams(registry);
+  RegisterPluginParams(*builder_, name, registry);
   registry.Load(configuration, origin);
   builder_->Check(origin);
   // The kinds' names, once: every system of the factory has the same.
@@ -236,7 +257,7 @@ std::unique_ptr<System> PluginSystemFactory::Make() const {
 
 nlohmann::json PluginSystemFactory::ConfigurationJson() const {
   sim::ConfigRegistry registry;
-  builder_->RegisterParams(registry);
+  RegisterPluginParams(*builder_, name_, registry);
   return registry.ToJson();
 }
 

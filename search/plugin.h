@@ -21,7 +21,12 @@ namespace mldm::search {
 /// a plugin stays loaded until the process ends.
 void LoadPlugin(const std::string& path);
 
-/// A loaded plugin's system, or null.
+/// Registers `builder`'s parameters (those of the plugin system `system`) into `registry`, and
+/// refuses, as a sim::InputError naming --plugin and the library, keys that are empty, taken
+/// twice, or in a namespace of mldm-ast's own ("ast.*", the solver's; "format").
+void RegisterPluginParams(ast::SystemBuilder& builder, const std::string& system, sim::ConfigRegistry& registry);
+
+/// A loaded plugin's system, or null. The pointer stays valid while the process runs.
 const ast::SystemKind* FindPluginSystem(const std::string& name);
 /// The names of the plugin systems loaded, in the order they were registered.
 std::vector<std::string> PluginSystemNames();

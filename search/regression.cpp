@@ -45,6 +45,7 @@ std::string EventText(const std::string& system, const std::string& kind, std::s
   std::string out = kind + " at step " + std::to_string(step);
   if (!e.happened) return out;
   if (system == "walk1d") return out + Fixed(" (x = %.2f)", e.x);
+  if (system != "robot") return out;  // a plugin's system: its event is the step itself
   return out + Fixed(" (t = %.1f s, at %.1f, %.1f)", e.time_s, e.x, e.y);
 }
 
@@ -98,7 +99,7 @@ ExpectationCheck CheckExpectation(System& system, const Case& c) {
 
 std::string RegressionFileName(const Case& c) {
   const std::string tail = NamePart(c.trace.event_kind) + "-" + FingerprintHex(c.fingerprint) + ".json";
-  if (c.system.kind == "walk1d") return "walk1d-" + tail;
+  if (c.system.kind != "robot") return NamePart(c.system.kind) + "-" + tail;  // walk1d, a plugin's system
   return ScenarioPart(c.system.scenario) + "-" + NamePart(c.system.planner) + "-" + tail;
 }
 

@@ -126,4 +126,11 @@ std::string ConfigRegistry::MarkdownTable() const {
   return os.str();
 }
 
+std::vector<std::string> ConfigRegistry::Keys() const {
+  std::vector<std::string> keys;
+  keys.reserve(entries_.size());
+  for (const auto& e : entries_) keys.push_back(e.key);
+  return keys;
+}
+
 }  // namespace mldm::sim

@@ -35,6 +35,8 @@ class ConfigRegistry {
   void Set(const std::string& assignment);
   /// A Markdown table: key, default (the current values), range, meaning.
   std::string MarkdownTable() const;
+  /// Every key, in the order they were added.
+  std::vector<std::string> Keys() const;
 
  private:
   struct Entry {

@@ -69,17 +69,18 @@ endif()
 # Plugins (ast/plugin.h): the example's ring walk, built here too, and the ones a loader must
 # refuse. MODULE libraries, loaded by cli.plugin through `mldm-ast --plugin`.
 add_library(plugin_ring_walk MODULE ${PROJECT_SOURCE_DIR}/examples/plugin/ring_walk.cpp)
-foreach(bad wrong_version registers_nothing not_a_plugin clashing_name)
+foreach(bad wrong_version registers_nothing not_a_plugin clashing_name bad_keys)
   add_library(plugin_${bad} MODULE plugins/${bad}.cpp)
 endforeach()
-foreach(p ring_walk wrong_version registers_nothing not_a_plugin clashing_name)
+foreach(p ring_walk wrong_version registers_nothing not_a_plugin clashing_name bad_keys)
   target_link_libraries(plugin_${p} PRIVATE mldm::ast)
   set_target_properties(plugin_${p} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  target_link_options(plugin_${p} PRIVATE -Wl,--exclude-libs,ALL)
 endforeach()
 target_compile_definitions(mldm_tests PRIVATE MLDM_RING_PLUGIN="$<TARGET_FILE:plugin_ring_walk>")
 add_test(NAME cli.plugin COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/plugin_test.sh $<TARGET_FILE:mldm-ast> $<TARGET_FILE_DIR:plugin_ring_walk>)
 # The plugins are built with the tests (ctest alone does not build).
-add_dependencies(mldm_tests plugin_ring_walk plugin_wrong_version plugin_registers_nothing plugin_not_a_plugin plugin_clashing_name)
+add_dependencies(mldm_tests plugin_ring_walk plugin_wrong_version plugin_registers_nothing plugin_not_a_plugin plugin_clashing_name plugin_bad_keys)
 add_test(NAME cli.explore_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/explore_render_test.sh $<TARGET_FILE:mldm-ast>)
 
 # The regression suite: one test per case file in results/regression/ (docs/REGRESSION.md),
@@ -107,6 +108,9 @@ add_test(NAME install.custom_simulation
 add_test(NAME install.plugin
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/plugin_example_test.sh ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR}
           ${PROJECT_SOURCE_DIR} ${CMAKE_CXX_COMPILER} "${example_flags}")
+# Both install the build tree (each into its own prefix), and cmake --install writes the tree's
+# install_manifest.txt: one at a time.
+set_tests_properties(install.custom_simulation install.plugin PROPERTIES RESOURCE_LOCK cmake_install)
 
 if(MLDM_SANITIZE)
   # Applies to the tests discovered above at ctest time, and to the command-line tests.

@@ -16,6 +16,8 @@ find_package(mldm_ast 0.1 REQUIRED)
 # position-independent, so that it can go into a shared library).
 add_library(ring_walk MODULE ring_walk.cpp)
 target_link_libraries(ring_walk PRIVATE mldm::ast)
-# Only the two entry points need to be seen by mldm-ast.
+# Only the two entry points need to be seen by mldm-ast: the plugin's own code is hidden, and so
+# is the code it links from the package's static libraries (--exclude-libs).
 set_target_properties(ring_walk PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_link_options(ring_walk PRIVATE -Wl,--exclude-libs,ALL)
 target_compile_options(ring_walk PRIVATE -Wall -Wextra -ffp-contract=off)

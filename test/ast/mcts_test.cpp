@@ -247,5 +247,15 @@ TEST(Mcts, NormalizedQMakesTheExplorationConstantScaleFree) {
   EXPECT_THROW(Mcts(sim, bad), sim::InputError);
 }
 
+TEST(Mcts, NormalizedQIsNeverNaN) {
+  // A system may report an infinite distance or likelihood: the scores stay ordered.
+  EXPECT_EQ(NormalizedQ(-INFINITY, -4.0, 0.0), 0.0);
+  EXPECT_EQ(NormalizedQ(INFINITY, -4.0, 0.0), 1.0);
+  EXPECT_EQ(NormalizedQ(std::nan(""), -4.0, 0.0), 0.0);
+  EXPECT_EQ(NormalizedQ(-2.0, -INFINITY, 0.0), 0.5);
+  EXPECT_EQ(NormalizedQ(-INFINITY, -INFINITY, -INFINITY), 0.0);
+  EXPECT_EQ(NormalizedQ(-2.0, -4.0, 0.0), 0.5);
+}
+
 }  // namespace
 }  // namespace mldm::ast

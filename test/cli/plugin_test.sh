@@ -87,6 +87,7 @@ expect_error "the wrong version" "interface version" -- stress --plugin "$dir/li
 expect_error "a plugin that registers nothing" "registers no system" -- estimate --plugin "$dir/libplugin_registers_nothing.so" --system x
 expect_error "a library that is not a plugin" "not an mldm-ast plugin" -- replay --plugin "$dir/libplugin_not_a_plugin.so" "$case1"
 expect_error "a system named as a built-in one" "built-in" -- stress --plugin "$dir/libplugin_clashing_name.so" --system walk1d --out "$tmp/x"
+expect_error "a plugin key in the solver's namespace" "ast.top_k" -- stress --plugin "$dir/libplugin_bad_keys.so" --system bad_keys --out "$tmp/x"
 echo "not a library" >"$tmp/garbage.so"
 expect_error "a file that is not a library" "cannot be loaded" -- stress --plugin "$tmp/garbage.so" --system x --out "$tmp/x"
 expect_error "a system no plugin registers" "ring_walk" -- stress --plugin "$ring" --system ring_wlak --out "$tmp/x"

@@ -1,4 +1,4 @@
-// The estimate checkpoint reader (mldm-ast/estimate-checkpoint@1, docs/FORMATS.md), as
+// The estimate checkpoint reader (mldm-ast/estimate-checkpoint@2, docs/FORMATS.md), as
 // `estimate --resume` reads it, through the file; then, for a walk1d estimate small enough, the
 // estimate resumed from its journal, every record decoded and checked.
 #include "search/estimate_checkpoint.h"

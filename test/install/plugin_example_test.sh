@@ -18,8 +18,8 @@ mkdir -p "$work"
 "$cmake" --build "$work/plugin" -j 2 >"$work/build.log" || { cat "$work/build.log"; exit 1; }
 lib="$work/plugin/libring_walk.so"
 [ -f "$lib" ] || { echo "FAIL: no $lib"; exit 1; }
-# Only the two entry points are exported.
-exported=$(nm -D --defined-only "$lib" | awk '$2 == "T" {print $3}' | grep mldm_ast_plugin | sort | tr '\n' ' ')
+# Only the two entry points are exported: no function of the plugin's or of the package's.
+exported=$(nm -D --defined-only "$lib" | awk '$2 == "T" || $2 == "W" {print $3}' | sort | tr '\n' ' ')
 [ "$exported" = "mldm_ast_plugin_abi_version mldm_ast_plugin_register " ] || { echo "FAIL: exported: $exported"; exit 1; }
 mldm="$work/prefix/bin/mldm-ast"
 "$mldm" stress --plugin "$lib" --system ring_walk --solver cem --steps 30000 --out "$work/found" --json >"$work/found.json"

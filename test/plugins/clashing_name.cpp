@@ -11,7 +11,7 @@ class Builder final : public mldm::ast::SystemBuilder {
   std::unique_ptr<mldm::ast::Simulation> Make() const override { return std::make_unique<mldm::ast::Walk1d>(); }
 };
 void Register(mldm::ast::PluginRegistrar& r) {
-  r.Add({"walk1d", "walk1d again", [] { return std::make_unique<Builder>(); }});
+  r.Add({"walk1d", "walk1d again", [] { return std::make_unique<Builder>(); }, ""});
 }
 }  // namespace
 

@@ -150,7 +150,8 @@ TEST_F(EstimateCheckpointTest, DamageIsAnInputErrorNamingTheFileAndField) {
   std::vector<std::string> cut(lines.begin(), lines.end() - 1);
   EXPECT_NE(with(cut).find("records"), std::string::npos);
   EXPECT_NE(with({}).find("not an estimate checkpoint"), std::string::npos);
-  EXPECT_NE(replaced(0, "mldm-ast/estimate-checkpoint@1", "mldm-ast/estimate-checkpoint@9").find("format"), std::string::npos);
+  EXPECT_NE(replaced(0, "mldm-ast/estimate-checkpoint@2", "mldm-ast/estimate-checkpoint@9").find("format"), std::string::npos);
+  EXPECT_NE(replaced(0, "mldm-ast/estimate-checkpoint@2", "mldm-ast/estimate-checkpoint@1").find("older mldm-ast"), std::string::npos);
   EXPECT_NE(replaced(0, "\"method\":\"mc\"", "\"method\":\"magic\"").find("method"), std::string::npos);
   EXPECT_NE(replaced(0, "\"sim_steps\":20000", "\"sim_steps\":-3").find("budget.sim_steps"), std::string::npos);
   EXPECT_NE(replaced(0, "\"threshold\":8.0", "\"threshold\":\"x\"").find("threshold"), std::string::npos);

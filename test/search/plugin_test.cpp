@@ -114,7 +114,7 @@ TEST(Plugin, BadParametersAndUnknownSystemsAreInputErrors) {
     ADD_FAILURE() << "an unknown system was accepted";
   } catch (const sim::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("ring_walk_2"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("ring_walk"), std::string::npos) << e.what();  // what is loaded
+    EXPECT_NE(std::string(e.what()).find("loaded (ring_walk)"), std::string::npos) << e.what();  // what is loaded
   }
   // Loading the same plugin again is a no-op; a missing one is an error naming --plugin.
   EXPECT_NO_THROW(LoadPlugin(MLDM_RING_PLUGIN));
