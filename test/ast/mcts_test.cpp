@@ -181,39 +181,9 @@ TEST(Mcts, TerminalNodesKeepNoSnapshotAndTheTreeStaysWithinMaxDepth) {
   }
 }
 
-// Two steps, always a failure at the second: the first step's log-likelihood is `scale` times a
-// known function of its seed. Scaling every return by the same factor changes nothing for a
-// scale-free UCB.
-class ScaledTwoStep final : public Simulation {
- public:
-  explicit ScaledTwoStep(double scale) : scale_(scale) {}
-  std::vector<Disturbance> Disturbances() const override { return {{"choice", 0.0, 1.0}}; }
-  std::vector<std::string> EventKinds() const override { return {"second_step"}; }
-  void Reset(std::uint64_t) override { t_ = 0; }
-  StepResult Step(std::uint64_t seed) override {
-    ++t_;
-    StepResult r;
-    r.log_likelihood = t_ == 1 ? scale_ * testing::TwoStep::FirstStepLogLikelihood(seed) : 0.0;
-    r.proposal_log_likelihood = r.log_likelihood;
-    r.event = r.done = t_ == 2;
-    r.distance = Distance();
-    return r;
-  }
-  double Distance() const override { return t_ >= 2 ? 0.0 : 1.0; }
-  std::shared_ptr<const SimState> Save() const override { return std::make_shared<State>(t_); }
-  void Restore(const SimState& s) override { t_ = dynamic_cast<const State&>(s).t; }
-
- private:
-  struct State : SimState {
-    explicit State(int t_in) : t(t_in) {}
-    int t;
-  };
-  double scale_;
-  int t_ = 0;
-};
 
 std::vector<std::int64_t> RootVisits(double scale, const std::string& normalize, double c) {
-  ScaledTwoStep sim(scale);
+  testing::TwoStep sim(scale);
   SolverConfig config = Iterations(400);
   config.mcts.normalize = normalize;
   config.mcts.c = c;
@@ -243,7 +213,7 @@ TEST(Mcts, NormalizedQMakesTheExplorationConstantScaleFree) {
   // An unknown normalization is an input error.
   SolverConfig bad;
   bad.mcts.normalize = "minmax";
-  ScaledTwoStep sim(1.0);
+  testing::TwoStep sim(1.0);
   EXPECT_THROW(Mcts(sim, bad), sim::InputError);
 }
 

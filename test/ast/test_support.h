@@ -14,8 +14,10 @@ namespace mldm::ast::testing {
 // Two steps and always a failure at the second: the first step's log-likelihood is a known
 // function of its seed, the second's is 0. So the value of a first action is exactly
 // FirstStepLogLikelihood(seed), and the best episode starts with the best first seed tried.
+// `scale` multiplies that log-likelihood (and so every return): a scale-free UCB must not care.
 class TwoStep final : public Simulation {
  public:
+  explicit TwoStep(double scale = 1.0) : scale_(scale) {}
   static double FirstStepLogLikelihood(std::uint64_t seed) { return -static_cast<double>(seed % 100000) / 10000.0; }
 
   std::vector<Disturbance> Disturbances() const override { return {{"choice", 0.0, 1.0}}; }
@@ -24,7 +26,7 @@ class TwoStep final : public Simulation {
   StepResult Step(std::uint64_t seed) override {
     ++t_;
     StepResult r;
-    r.log_likelihood = t_ == 1 ? FirstStepLogLikelihood(seed) : 0.0;
+    r.log_likelihood = t_ == 1 ? scale_ * FirstStepLogLikelihood(seed) : 0.0;
     r.proposal_log_likelihood = r.log_likelihood;
     r.event = r.done = t_ == 2;
     r.distance = Distance();
@@ -39,6 +41,7 @@ class TwoStep final : public Simulation {
     explicit State(int t_in) : t(t_in) {}
     int t;
   };
+  double scale_;
   int t_ = 0;
 };
 
