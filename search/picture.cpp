@@ -1,5 +1,7 @@
 #include "search/picture.h"
 
+#include <functional>
+
 #include <algorithm>
 #include <cstdio>
 
@@ -8,6 +10,27 @@
 #include "sim/chart.h"
 
 namespace mldm::search {
+
+namespace {
+
+// The case replayed on `system` from its reset: `value()` at the start and after each step,
+// against the step.
+sim::ChartSeries ReplaySeries(System& system, const Case& c, const std::string& name, const std::function<double()>& value) {
+  sim::ChartSeries series{name, {}, {}, {}, {}};
+  system.Reset(c.trace.reset_seed);
+  series.x.push_back(0.0);
+  series.y.push_back(value());
+  for (std::size_t t = 0; t < c.trace.actions.size(); ++t) {
+    const ast::StepResult r =
+        c.trace.proposals.empty() ? system.Step(c.trace.actions[t]) : system.StepUnder(c.trace.actions[t], c.trace.proposals[t]);
+    series.x.push_back(static_cast<double>(t + 1));
+    series.y.push_back(value());
+    if (r.done) break;
+  }
+  return series;
+}
+
+}  // namespace
 
 void DrawCase(System& system, const Case& c, const std::string& name, const std::string& out, sim::RenderOptions options,
               bool fit_episode, double margin_m) {
@@ -23,17 +46,7 @@ void DrawCase(System& system, const Case& c, const std::string& name, const std:
                   c.event.time_s, c.event.x, c.event.y, c.trace.log_likelihood);
   if (c.system.kind == "walk1d") {
     auto& walk = dynamic_cast<Walk1dSystem&>(system);
-    sim::ChartSeries values{"x", {}, {}, {}, {}};
-    walk.Reset(c.trace.reset_seed);
-    values.x.push_back(0.0);
-    values.y.push_back(walk.x());
-    for (std::size_t t = 0; t < c.trace.actions.size(); ++t) {
-      const ast::StepResult r =
-          c.trace.proposals.empty() ? walk.Step(c.trace.actions[t]) : walk.StepUnder(c.trace.actions[t], c.trace.proposals[t]);
-      values.x.push_back(static_cast<double>(walk.t()));
-      values.y.push_back(walk.x());
-      if (r.done) break;
-    }
+    sim::ChartSeries values = ReplaySeries(walk, c, "x", [&walk] { return walk.x(); });
     const double h = walk.params().horizon, th = walk.params().threshold;
     sim::LineChart chart;
     chart.title = options.title.empty() ? name : options.title;
@@ -48,17 +61,7 @@ void DrawCase(System& system, const Case& c, const std::string& name, const std:
   } else if (c.system.kind != "robot") {
     // Any other system (a plugin's): its distance to failure along the episode, which reaches 0
     // at the failure (ast::Simulation::Distance).
-    sim::ChartSeries distance{"distance to failure", {}, {}, {}, {}};
-    system.Reset(c.trace.reset_seed);
-    distance.x.push_back(0.0);
-    distance.y.push_back(system.Distance());
-    for (std::size_t t = 0; t < c.trace.actions.size(); ++t) {
-      const ast::StepResult r =
-          c.trace.proposals.empty() ? system.Step(c.trace.actions[t]) : system.StepUnder(c.trace.actions[t], c.trace.proposals[t]);
-      distance.x.push_back(static_cast<double>(t + 1));
-      distance.y.push_back(r.distance);
-      if (r.done) break;
-    }
+    sim::ChartSeries distance = ReplaySeries(system, c, "distance to failure", [&system] { return system.Distance(); });
     sim::LineChart chart;
     chart.title = options.title.empty() ? name : options.title;
     chart.title.append(": ").append(c.system.kind).append(", ").append(what);
